@@ -1,0 +1,13 @@
+"""llmhrl: LLM-augmented hierarchical agents (Prakash, Oates, Mohsenin, 2023).
+
+Layers, each in its own package, wired together only by :mod:`llmhrl.runner`:
+
+- :mod:`llmhrl.envs`     environments and their tasks (goal text, success, oracle plan)
+- :mod:`llmhrl.skills`   temporally extended skills and the option (high-level) environment
+- :mod:`llmhrl.priors`   the LLM prior ``p_CS = log_softmax(F)``: prompts and providers
+- :mod:`llmhrl.learners` high-level learners (PPO on TorchRL) and the lambda schedule
+- :mod:`llmhrl.runner`   config -> built parts -> training loop -> run directory
+- :mod:`llmhrl.analysis` metrics -> tables and figures
+"""
+
+__version__ = "0.1.0"

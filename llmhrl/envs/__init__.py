@@ -1,0 +1,40 @@
+"""Environments and their tasks.
+
+Every task is a registered gymnasium environment that exposes, on its unwrapped instance:
+
+- ``goal_text``: the language goal ``l_goal_inst`` of the current episode;
+- ``success``: whether the task has been completed;
+- ``oracle_subtask()``: the skill description a perfect planner would issue now (used by the
+  simulated prior and, later, the oracle baseline; never by a learner).
+
+Environments know nothing of skills' implementations, priors or learners.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+# task name -> (gymnasium id, entry point)
+TASKS: dict[str, tuple[str, str]] = {
+    "unlock_reach": ("llmhrl/UnlockReach-v0", "llmhrl.envs.minigrid.unlock_reach:UnlockReachEnv"),
+    "key_corridor_v0": ("llmhrl/KeyCorridorV0-v0", "llmhrl.envs.minigrid.key_corridor:KeyCorridorV0Env"),
+    "key_corridor_v1": ("llmhrl/KeyCorridorV1-v0", "llmhrl.envs.minigrid.key_corridor:KeyCorridorV1Env"),
+}
+
+
+def register_all() -> None:
+    """Register every task with gymnasium (idempotent)."""
+    for env_id, entry in TASKS.values():
+        if env_id not in gym.registry:
+            gym.register(id=env_id, entry_point=entry)
+
+
+def make_task(name: str, **kwargs) -> gym.Env:
+    """Build the registered environment of task ``name``; unknown names fail with the valid list."""
+    if name not in TASKS:
+        raise ValueError(f"unknown task {name!r}; known tasks: {', '.join(sorted(TASKS))}")
+    register_all()
+    return gym.make(TASKS[name][0], disable_env_checker=True, **kwargs)
+
+
+register_all()

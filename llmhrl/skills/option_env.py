@@ -1,0 +1,120 @@
+"""The high-level (option) environment: one action = one skill run to its end.
+
+A step runs skill ``a`` until it hands control back and returns the SMDP transition of the
+options framework: the reward of the primitive steps discounted within the option,
+``R = sum_{i<k} gamma^i r_i``, and the option's duration ``k`` in primitive steps (the learner
+discounts the next value by ``gamma^k``). It also carries the language the prior needs: the
+goal ``l_goal_inst`` and the trajectory ``l_traj``, the last two skills completed (paper,
+Appendix "Prompt Design": "2 actions are sufficient").
+
+Works over any gymnasium task whose unwrapped env has ``goal_text`` and ``success`` and whose
+observation is a dict of integer arrays; the same code serves every environment.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from llmhrl.skills.base import SkillLibrary, SkillStatus
+
+
+class OptionEnv:
+    """Semi-MDP over a skill library; counts primitive environment steps."""
+
+    def __init__(
+        self,
+        env: gym.Env,
+        library: SkillLibrary,
+        gamma: float = 0.99,
+        max_decisions: int = 32,
+        traj_len: int = 2,
+    ):
+        self.env, self.library = env, library
+        self.gamma, self.max_decisions, self.traj_len = gamma, max_decisions, traj_len
+        self.env_steps = 0  # primitive steps over the env's lifetime: the figures' x-axis
+        self.traj: list[int] = []
+        self.decisions = 0
+        self._obs: dict[str, np.ndarray] | None = None
+
+    @property
+    def n_actions(self) -> int:
+        return len(self.library)
+
+    @property
+    def unwrapped(self):
+        return self.env.unwrapped
+
+    @property
+    def goal(self) -> str:
+        return self.unwrapped.goal_text
+
+    @property
+    def l_traj(self) -> str:
+        return ", ".join(self.library.descriptions[i] for i in self.traj)
+
+    def observation_spec(self) -> dict[str, tuple[tuple[int, ...], int]]:
+        """key -> (shape, number of categories) of the integer observation arrays."""
+        spec = {}
+        for key, space in self.env.observation_space.spaces.items():
+            if isinstance(space, gym.spaces.Box):
+                spec[key] = (space.shape, int(space.high.max()) + 1)
+            else:
+                spec[key] = (space.shape, int(np.max(space.nvec)))
+        spec["last_skills"] = ((self.traj_len,), self.n_actions + 1)
+        return spec
+
+    def _observe(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        last = np.full(self.traj_len, self.n_actions, dtype=np.int64)
+        if self.traj:
+            last[-len(self.traj) :] = self.traj
+        return {**obs, "last_skills": last}
+
+    def reset(self, seed: int | None = None) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        obs, info = self.env.reset(seed=seed)
+        self.traj, self.decisions = [], 0
+        self._obs = obs
+        return self._observe(obs), {"goal": self.goal, "l_traj": ""}
+
+    def step(self, action: int):
+        skill = self.library[int(action)]
+        env = self.unwrapped
+        skill.begin(env)
+        reward, k, discount = 0.0, 0, 1.0
+        terminated = truncated = False
+        status = None
+        while True:
+            out = skill.act(env)
+            if isinstance(out, SkillStatus):
+                status = out
+                break
+            if k >= skill.budget:
+                status = SkillStatus.BUDGET
+                break
+            self._obs, r, terminated, truncated, _ = self.env.step(out)
+            reward += discount * r
+            discount *= self.gamma
+            k += 1
+            if terminated or truncated:
+                status = SkillStatus.INTERRUPTED
+                break
+        if k == 0:  # a skill that ended without acting still spends one primitive step
+            self._obs, r, terminated, truncated, _ = self.env.step(self.library.noop_action)
+            reward += r
+            k = 1
+        self.env_steps += k
+        self.decisions += 1
+        if status is SkillStatus.SUCCESS:
+            self.traj = (self.traj + [int(action)])[-self.traj_len :]
+        if self.decisions >= self.max_decisions and not terminated:
+            truncated = True
+        info = {
+            "duration": k,
+            "status": status.value,
+            "success": bool(env.success),
+            "goal": self.goal,
+            "l_traj": self.l_traj,
+        }
+        return self._observe(self._obs), reward, terminated, truncated, info
