@@ -55,6 +55,16 @@ class OptionEnv:
     def l_traj(self) -> str:
         return ", ".join(self.library.descriptions[i] for i in self.traj)
 
+    def skill_tokens(self, length: int = 3) -> np.ndarray:
+        """[n_skills, length] token ids of the skill descriptions, in the goal's vocabulary, so a
+        policy can match a skill's words against the goal's."""
+        return np.stack([self.unwrapped.tokenize(d.replace(":", " "), length)
+                         for d in self.library.descriptions])
+
+    @property
+    def vocab_size(self) -> int:
+        return len(self.unwrapped.vocab)
+
     def observation_spec(self) -> dict[str, tuple[tuple[int, ...], int]]:
         """key -> (shape, number of categories) of the integer observation arrays."""
         spec = {}

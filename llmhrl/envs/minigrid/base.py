@@ -26,6 +26,7 @@ OBJECT_TYPES = ("ball", "box", "key")
 GOAL_VOCAB: tuple[str, ...] = (
     "<pad>", "<unk>", *COLOR_NAMES, *OBJECT_TYPES, "door", "doors",
     "open", "the", "locked", "and", "go", "to", "pick", "up", "a", "then", "avoid",
+    "goto", "unlock", "drop",  # skill verbs, so skill descriptions share the goal's words
 )
 GOAL_TOKENS = 24
 _WORD = re.compile(r"[a-z]+")
@@ -85,6 +86,13 @@ class TaskEnv(MiniGridEnv):
         self.goal_obj = None
         self.goal_text = ""
         self.success = False
+
+    vocab = GOAL_VOCAB
+
+    @staticmethod
+    def tokenize(text: str, length: int = GOAL_TOKENS) -> np.ndarray:
+        """Text -> token ids over :data:`GOAL_VOCAB` (goal text and skill descriptions alike)."""
+        return tokenize_goal(text, length)
 
     # -- what subclasses provide -------------------------------------------------------
     def oracle_subtask(self) -> str:  # pragma: no cover - abstract

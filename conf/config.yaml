@@ -1,0 +1,32 @@
+# llmhrl: one run = env + task + method + prior + learner + logger.
+# Every group below is a menu (see `llmhrl train --help`); override any field on the command line.
+defaults:
+  - env: minigrid
+  - task: unlock_reach
+  - method: llmxhrl
+  - prior: minilm
+  - learner: ppo
+  - logger: jsonl
+  - _self_
+
+seed: 0
+
+train:
+  env_steps: ${task.env_steps}   # total budget in PRIMITIVE environment steps (figures' x-axis)
+  torch_threads: 1               # one thread per run, so sweeps fill the cores with jobs
+  checkpoint_every: 5            # iterations between checkpoints (resume point)
+  progress: true                 # tqdm bar with steps, success rate and steps/s
+  force: false                   # retrain even if eval.json exists
+
+eval:
+  episodes: 100                  # fresh seeded layouts, lambda = 0, no prior built
+  greedy: true                   # argmax action; false samples from pi
+
+hydra:
+  run:
+    dir: runs/${task.name}/${method.name}/${prior.name}/seed${seed}
+  sweep:
+    dir: multirun/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.num}_${task.name}_${method.name}_${prior.name}_seed${seed}
+  job:
+    chdir: false

@@ -1,0 +1,8 @@
+# LLMxHRL (paper Sec. 3.2): a ~ Categorical(pi(s) + lambda * p_CS), lambda annealed to 0.
+name: llmxhrl
+use_prior: true
+lambda_schedule:
+  kind: linear        # linear | cosine | exponential | constant
+  start: 1.0
+  end: 0.0
+  end_frac: 0.8       # lambda reaches `end` at this fraction of train.env_steps

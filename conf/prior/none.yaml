@@ -1,0 +1,2 @@
+# No prior (for methods that need none).
+name: none

@@ -1,0 +1,4 @@
+# KeyCorridor v0: the key lies in a side room; unlock the locked room, go to the goal object.
+name: key_corridor_v0
+env: minigrid
+env_steps: 300000

@@ -1,0 +1,1 @@
+"""High-level learners. They see observation specs and action counts, never an environment."""

@@ -1,0 +1,242 @@
+"""PPO for the high-level policy, on TorchRL (paper Sec. 4: "The high-level policies are also
+trained using PPO where the sub-tasks are treated as actions").
+
+The paper's biased action selection ``a ~ Categorical(pi(s) + lambda * p_CS(s))`` is the actor:
+its logits are the policy head plus the tensordict entry ``prior_bias`` (= lambda * p_CS), which
+is stored with each transition at collection time. ``ClipPPOLoss`` recomputes the distribution
+from the stored batch, so it sees the same bias and the importance ratio compares the policy
+that actually sampled with the updated one (it is exactly 1 on fresh data).
+
+Advantages come from TorchRL's GAE with a per-transition discount ``gamma ** k``, where ``k`` is
+the option's duration in primitive steps (SMDP discounting).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from tensordict import TensorDict
+from tensordict.nn import InteractionType, TensorDictModule, set_interaction_type
+from torch import nn
+from torchrl.modules import ProbabilisticActor, ValueOperator
+from torchrl.objectives import ClipPPOLoss
+from torchrl.objectives.value.functional import generalized_advantage_estimate
+
+
+@dataclass
+class PPOConfig:
+    """PPO hyper-parameters (conf/learner/ppo.yaml documents each)."""
+
+    lr: float = 3e-4
+    num_envs: int = 16
+    rollout_len: int = 32
+    epochs: int = 4
+    minibatch_size: int = 256
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    clip_epsilon: float = 0.2
+    entropy_coeff: float = 0.01
+    critic_coeff: float = 0.5
+    max_grad_norm: float = 0.5
+    hidden: int = 256
+    embed_dim: int = 8
+    word_dim: int = 16
+    skill_head: bool = True
+
+
+class ObsEncoder(nn.Module):
+    """Embeds the integer observation arrays and concatenates them.
+
+    Arrays of rank >= 3 are grids of multi-channel cells (MiniGrid's ``type, color, state``):
+    each channel has its own table and a cell's embedding is their sum, so the grid costs
+    ``cells * embed_dim`` inputs. Other arrays (goal tokens, carried object, last skills) embed
+    each element. Tables start small so that the first Adam steps do not swamp the value head.
+    """
+
+    def __init__(self, spec: dict[str, tuple[tuple[int, ...], int]], embed_dim: int):
+        super().__init__()
+        self.keys = sorted(spec)
+        self.grid = {k: len(spec[k][0]) >= 3 for k in self.keys}
+        self.embeds = nn.ModuleDict()
+        self.out_dim = 0
+        for k in self.keys:
+            shape, n = spec[k]
+            if self.grid[k]:
+                self.embeds[k] = nn.ModuleList(nn.Embedding(n, embed_dim) for _ in range(shape[-1]))
+                self.out_dim += int(np.prod(shape[:-1])) * embed_dim
+            else:
+                self.embeds[k] = nn.Embedding(n, embed_dim)
+                self.out_dim += int(np.prod(shape)) * embed_dim
+        for m in self.modules():
+            if isinstance(m, nn.Embedding):
+                nn.init.normal_(m.weight, std=0.1)
+        self.ndims = [len(spec[k][0]) for k in self.keys]
+
+    def forward(self, *obs: torch.Tensor) -> torch.Tensor:
+        parts = []
+        for k, nd, x in zip(self.keys, self.ndims, obs):
+            x = x.long()
+            if self.grid[k]:
+                e = sum(table(x[..., c]) for c, table in enumerate(self.embeds[k]))
+                parts.append(e.flatten(start_dim=e.dim() - nd))
+            else:
+                e = self.embeds[k](x)
+                parts.append(e.flatten(start_dim=e.dim() - nd - 1))
+        return torch.cat(parts, dim=-1)
+
+
+def _mlp(inp: int, hidden: int, out: int) -> nn.Sequential:
+    return nn.Sequential(nn.Linear(inp, hidden), nn.Tanh(), nn.Linear(hidden, hidden), nn.Tanh(),
+                         nn.Linear(hidden, out))
+
+
+class PolicyNet(nn.Module):
+    """logits = pi(s) + prior_bias, the paper's Categorical(pi(s) + lambda * p_CS).
+
+    pi(s) scores each skill from its description: the skill's words are embedded with the same
+    table as the goal's words, and their dot products with every goal position are features of
+    that skill's logit. A policy can then learn "pick the key whose color the goal names" once
+    for all colors, instead of once per output unit.
+    """
+
+    def __init__(self, spec, n_actions: int, cfg: PPOConfig, skill_tokens: np.ndarray | None,
+                 vocab_size: int = 0, text_key: str = "goal_tokens"):
+        super().__init__()
+        self.encoder = ObsEncoder(spec, cfg.embed_dim)
+        self.trunk = nn.Sequential(nn.Linear(self.encoder.out_dim, cfg.hidden), nn.Tanh())
+        self.text_key = text_key
+        self.keys = sorted(spec)
+        if skill_tokens is None:  # plain head: one output unit per skill
+            self.words = None
+            self.head = nn.Sequential(nn.Linear(cfg.hidden, cfg.hidden), nn.Tanh(),
+                                      nn.Linear(cfg.hidden, n_actions))
+        else:
+            d = cfg.word_dim
+            self.register_buffer("skill_tokens", torch.as_tensor(skill_tokens, dtype=torch.long))
+            self.words = nn.Embedding(vocab_size, d)
+            n_match = skill_tokens.shape[1] * spec[text_key][0][0]
+            self.head = nn.Sequential(nn.Linear(cfg.hidden + skill_tokens.shape[1] * d + n_match, cfg.hidden),
+                                      nn.Tanh(), nn.Linear(cfg.hidden, 1))
+        with torch.no_grad():  # near-uniform initial policy, so the prior decides early choices
+            self.head[-1].weight.mul_(0.01)
+            self.head[-1].bias.zero_()
+
+    def forward(self, *inputs: torch.Tensor) -> torch.Tensor:
+        *obs, prior_bias = inputs
+        h = self.trunk(self.encoder(*obs))  # [B, H]
+        if self.words is None:
+            return self.head(h) + prior_bias
+        goal = self.words(obs[self.keys.index(self.text_key)].long())  # [B, L, d]
+        skills = self.words(self.skill_tokens)  # [A, T, d]
+        match = torch.einsum("atd,bld->batl", skills, goal) / skills.shape[-1] ** 0.5
+        B, A = h.shape[0], skills.shape[0]
+        feats = torch.cat([h.unsqueeze(1).expand(B, A, -1), skills.flatten(1).expand(B, A, -1),
+                           match.flatten(2)], dim=-1)
+        return self.head(feats).squeeze(-1) + prior_bias
+
+
+class ValueNet(nn.Module):
+    def __init__(self, spec, cfg: PPOConfig):
+        super().__init__()
+        self.encoder = ObsEncoder(spec, cfg.embed_dim)
+        self.head = _mlp(self.encoder.out_dim, cfg.hidden, 1)
+
+    def forward(self, *obs: torch.Tensor) -> torch.Tensor:
+        return self.head(self.encoder(*obs))
+
+
+class PPOLearner:
+    """The high-level PPO learner: ``act`` for collection, ``update`` on a [T, N] batch."""
+
+    def __init__(self, obs_spec: dict, n_actions: int, cfg: PPOConfig,
+                 skill_tokens: np.ndarray | None = None, vocab_size: int = 0):
+        self.cfg, self.n_actions = cfg, n_actions
+        self.obs_keys = sorted(obs_spec)
+        net = PolicyNet(obs_spec, n_actions, cfg, skill_tokens if cfg.skill_head else None, vocab_size)
+        policy = TensorDictModule(net,
+                                  in_keys=[*self.obs_keys, "prior_bias"], out_keys=["logits"])
+        self.actor = ProbabilisticActor(
+            policy, in_keys=["logits"], distribution_class=torch.distributions.Categorical,
+            return_log_prob=True, log_prob_key="action_log_prob",
+        )
+        self.critic = ValueOperator(ValueNet(obs_spec, cfg), in_keys=self.obs_keys)
+        self.loss = ClipPPOLoss(
+            self.actor, self.critic, clip_epsilon=cfg.clip_epsilon, entropy_coeff=cfg.entropy_coeff,
+            critic_coeff=cfg.critic_coeff, loss_critic_type="l2", normalize_advantage=True,
+        )
+        self.loss.set_keys(sample_log_prob="action_log_prob")
+        self.optim = torch.optim.Adam(self.loss.parameters(), lr=cfg.lr, eps=1e-5)
+
+    # -- collection --------------------------------------------------------------------
+    def obs_td(self, obs: list[dict[str, np.ndarray]]) -> TensorDict:
+        return TensorDict(
+            {k: torch.as_tensor(np.stack([o[k] for o in obs]), dtype=torch.long) for k in self.obs_keys},
+            batch_size=[len(obs)],
+        )
+
+    @torch.no_grad()
+    def act(self, td: TensorDict, greedy: bool = False) -> TensorDict:
+        """Fills ``action``, ``action_log_prob`` and ``state_value``; needs ``prior_bias``."""
+        if greedy:
+            self.actor.module[0](td)
+            td["action"] = td["logits"].argmax(-1)
+        else:
+            with set_interaction_type(InteractionType.RANDOM):  # sample, not the mode
+                self.actor(td)
+        self.critic(td)
+        return td
+
+    @torch.no_grad()
+    def value(self, td: TensorDict) -> torch.Tensor:
+        return self.critic(td.select(*self.obs_keys).clone())["state_value"]
+
+    # -- learning ----------------------------------------------------------------------
+    @torch.no_grad()
+    def advantages(self, batch: TensorDict, next_value: torch.Tensor) -> None:
+        """GAE over a [T, N] batch with per-step discount gamma ** duration (SMDP)."""
+        value = batch["state_value"]  # [T, N, 1]
+        next_values = torch.cat([value[1:], next_value.unsqueeze(0)], 0)
+        gamma = self.cfg.gamma ** batch["duration"].float().unsqueeze(-1)
+        done = batch["done"].unsqueeze(-1)
+        terminated = batch["terminated"].unsqueeze(-1)
+        # The value after a reset is not the bootstrap target: cut at episode ends and
+        # bootstrap truncations from the stored value of the true next state.
+        next_values = torch.where(done, batch["next_state_value"], next_values)
+        adv, target = generalized_advantage_estimate(
+            gamma.transpose(0, 1), self.cfg.gae_lambda, value.transpose(0, 1),
+            next_values.transpose(0, 1), batch["reward"].unsqueeze(-1).transpose(0, 1),
+            done.transpose(0, 1), terminated.transpose(0, 1), time_dim=-2,
+        )
+        batch["advantage"] = adv.transpose(0, 1)
+        batch["value_target"] = target.transpose(0, 1)
+
+    def update(self, batch: TensorDict, generator: torch.Generator) -> dict[str, float]:
+        flat = batch.reshape(-1)
+        n = flat.batch_size[0]
+        stats: dict[str, list[float]] = {}
+        for _ in range(self.cfg.epochs):
+            perm = torch.randperm(n, generator=generator)
+            for start in range(0, n, self.cfg.minibatch_size):
+                mb = flat[perm[start : start + self.cfg.minibatch_size]].clone()
+                out = self.loss(mb)
+                loss = out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]
+                self.optim.zero_grad()
+                loss.backward()
+                torch.nn.utils.clip_grad_norm_(self.loss.parameters(), self.cfg.max_grad_norm)
+                self.optim.step()
+                for k in ("loss_objective", "loss_critic", "entropy", "clip_fraction", "kl_approx"):
+                    if k in out.keys():
+                        stats.setdefault(k, []).append(float(out[k].detach().mean()))
+        return {k: float(np.mean(v)) for k, v in stats.items()}
+
+    def state_dict(self) -> dict:
+        return {"actor": self.actor.state_dict(), "critic": self.critic.state_dict(),
+                "optim": self.optim.state_dict()}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.actor.load_state_dict(state["actor"])
+        self.critic.load_state_dict(state["critic"])
+        if "optim" in state:
+            self.optim.load_state_dict(state["optim"])

@@ -1,0 +1,85 @@
+"""The prior-provider interface: questions in, ``F`` out, ``p_CS = log_softmax(F)``.
+
+A provider answers every question of one high-level decision at once (so batched providers and
+caches fit behind the same call) and keeps counters that the runner writes into the metrics.
+Providers backed by remote LLMs, a shared disk cache and replay files implement the same
+:meth:`PriorProvider.answer`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+
+
+@dataclass(frozen=True)
+class PriorQuery:
+    """One high-level decision: the goal, the trajectory so far and the skills to ask about.
+
+    ``oracle`` is the task's correct next skill; only the simulated prior may read it.
+    """
+
+    goal: str
+    traj: str
+    skills: tuple[str, ...]
+    oracle: str | None = None
+
+
+@dataclass
+class PriorStats:
+    """Counters reported in every run's metrics."""
+
+    queries: int = 0  # decisions asked about
+    questions: int = 0  # yes/no questions (one per skill per decision)
+    cache_hits: int = 0  # decisions answered from memory
+    live_calls: int = 0  # decisions that ran the model
+    extra: dict = field(default_factory=dict)
+
+
+def p_cs(F: np.ndarray | torch.Tensor) -> torch.Tensor:
+    """The common-sense prior of the paper: ``p_CS = log_softmax(F_LLM)`` over the skills."""
+    return torch.log_softmax(torch.as_tensor(F, dtype=torch.float32), dim=-1)
+
+
+class PriorProvider:
+    """Answers the paper's question for each skill. Subclasses implement :meth:`_answer`.
+
+    ``name`` appears in every metric and figure; ``is_language_model`` is False for controlled
+    stand-ins such as the simulated prior, so no result can present one as an LLM's.
+    """
+
+    name = "prior"
+    is_language_model = True
+    needs_oracle = False
+
+    def __init__(self) -> None:
+        self.stats = PriorStats()
+        self._memo: dict[tuple[str, str, tuple[str, ...], str | None], np.ndarray] = {}
+
+    def answer(self, query: PriorQuery) -> np.ndarray:
+        """``F``: one answer in [0, 1] per skill (1 = "Yes")."""
+        self.stats.queries += 1
+        self.stats.questions += len(query.skills)
+        key = (query.goal, query.traj, query.skills, query.oracle if self.needs_oracle else None)
+        F = self._memo.get(key)
+        if F is None:
+            self.stats.live_calls += 1
+            F = np.asarray(self._answer(query), dtype=np.float32)
+            if F.shape != (len(query.skills),):
+                raise RuntimeError(f"{self.name} returned {F.shape} answers for {len(query.skills)} skills")
+            self._memo[key] = F
+        else:
+            self.stats.cache_hits += 1
+        return F
+
+    def answer_many(self, queries: Sequence[PriorQuery]) -> np.ndarray:
+        return np.stack([self.answer(q) for q in queries])
+
+    def _answer(self, query: PriorQuery) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def describe(self) -> dict:
+        return {"name": self.name, "is_language_model": self.is_language_model}

@@ -1,0 +1,1 @@
+"""The runner: the only layer that wires environments, skills, priors and learners together."""

@@ -1,0 +1,154 @@
+"""Training entry point: config -> parts -> LLMxHRL training loop -> run directory.
+
+Run directory (Hydra's output dir): ``config.yaml`` (resolved), ``metrics.jsonl`` (one line per
+iteration), ``checkpoint.pt`` (everything needed to resume exactly), ``eval.json``.
+A run whose ``eval.json`` exists is skipped; a run with a checkpoint resumes from it.
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+import time
+from pathlib import Path
+
+import hydra
+import numpy as np
+import torch
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+from tqdm import tqdm
+
+from llmhrl.learners.rollout import Collector
+from llmhrl.learners.schedules import lambda_at
+from llmhrl.runner import build
+from llmhrl.runner.evaluate import evaluate
+from llmhrl.runner.loggers import make_logger
+
+CONF_DIR = str(Path(__file__).resolve().parents[2] / "conf")
+
+
+def run_dir() -> Path:
+    try:
+        return Path(HydraConfig.get().runtime.output_dir)
+    except ValueError:  # not under Hydra (e.g. compose in tests)
+        return Path.cwd()
+
+
+def train(cfg: DictConfig, out: Path) -> dict:
+    """Train one run into ``out``; returns the evaluation dict."""
+    build.check(cfg)
+    out.mkdir(parents=True, exist_ok=True)
+    if (out / "eval.json").exists() and not cfg.train.force:
+        return json.loads((out / "eval.json").read_text())
+    (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    build.set_threads(cfg.train.torch_threads)
+    torch.manual_seed(cfg.seed)
+
+    envs = [build.option_env(cfg) for _ in range(cfg.learner.num_envs)]
+    skills = envs[0].library.descriptions
+    learner = build.learner(cfg, envs[0])
+    provider = build.prior_provider(cfg) if cfg.method.use_prior else None
+    prior_fn = build.prior_fn(provider, skills) if provider else None
+    collector = Collector(envs, learner, envs[0].n_actions, seed=cfg.seed)
+    gen = torch.Generator().manual_seed(cfg.seed)
+    budget = int(cfg.train.env_steps)
+    iteration, hl_steps, episodes = 0, 0, 0
+
+    ckpt_path = out / "checkpoint.pt"
+    metrics_path = out / "metrics.jsonl"
+    if ckpt_path.exists():
+        state = torch.load(ckpt_path, weights_only=False)
+        learner.load_state_dict(state["learner"])
+        collector = pickle.loads(state["collector"])
+        collector.learner = learner
+        gen.set_state(state["gen"])
+        torch.set_rng_state(state["torch_rng"])
+        iteration, hl_steps, episodes = state["iteration"], state["hl_steps"], state["episodes"]
+        if provider is not None and state.get("prior_memo") is not None:
+            provider._memo, provider.stats = state["prior_memo"], state["prior_stats"]
+        lines = metrics_path.read_text().splitlines()[:iteration] if metrics_path.exists() else []
+        metrics_path.write_text("".join(line + "\n" for line in lines))
+    elif metrics_path.exists():
+        metrics_path.unlink()
+
+    logger = make_logger(cfg, out)
+    prior_name = provider.name if provider else None
+    bar = tqdm(total=budget, initial=min(collector.env_steps, budget), unit="step",
+               disable=not cfg.train.progress, dynamic_ncols=True,
+               desc=f"{cfg.task.name}/{cfg.method.name}/s{cfg.seed}")
+    t_start = time.perf_counter()
+    while collector.env_steps < budget:
+        t0 = time.perf_counter()
+        steps0 = collector.env_steps
+        lam = lambda_at(steps0 / budget, **cfg.method.lambda_schedule) if provider else 0.0
+        batch = collector.collect(cfg.learner.rollout_len, prior_fn, lam)
+        last = learner.obs_td(collector.obs)
+        learner.advantages(batch, learner.value(last))
+        losses = learner.update(batch, gen)
+        iteration += 1
+        hl_steps += batch.numel()
+        done_eps = collector.drain()
+        episodes += len(done_eps)
+        dt = time.perf_counter() - t0
+        row = {
+            "iteration": iteration,
+            "env_steps": collector.env_steps,
+            "hl_steps": hl_steps,
+            "episodes": episodes,
+            "train_success": float(np.mean([e["success"] for e in done_eps])) if done_eps else None,
+            "train_return": float(np.mean([e["return"] for e in done_eps])) if done_eps else None,
+            "lambda": lam,
+            "prior": prior_name,
+            "prior_queries": provider.stats.queries if provider else 0,
+            "prior_questions": provider.stats.questions if provider else 0,
+            "prior_cache_hits": provider.stats.cache_hits if provider else 0,
+            "steps_per_s": (collector.env_steps - steps0) / dt,
+            **losses,
+        }
+        with metrics_path.open("a") as f:
+            f.write(json.dumps(row) + "\n")
+        logger.log(row)
+        bar.update(min(collector.env_steps, budget) - bar.n)
+        bar.set_postfix(success=f"{row['train_success'] or 0:.2f}", sps=f"{row['steps_per_s']:.0f}",
+                        lam=f"{lam:.2f}")
+        if iteration % cfg.train.checkpoint_every == 0 or collector.env_steps >= budget:
+            save_checkpoint(ckpt_path, learner, collector, gen, iteration, hl_steps, episodes, provider)
+    bar.close()
+
+    result = evaluate(build.option_env(cfg), learner, cfg.eval.episodes, cfg.eval.greedy, cfg.seed)
+    result.update({
+        "task": cfg.task.name, "method": cfg.method.name, "seed": int(cfg.seed),
+        "train_env_steps": collector.env_steps, "train_prior": prior_name,
+        "train_prior_is_language_model": provider.is_language_model if provider else None,
+        "train_wall_s": time.perf_counter() - t_start,
+    })
+    (out / "eval.json").write_text(json.dumps(result, indent=2))
+    logger.log({f"eval/{k}": v for k, v in result.items() if isinstance(v, (int, float))})
+    logger.finish()
+    return result
+
+
+def save_checkpoint(path, learner, collector, gen, iteration, hl_steps, episodes, provider):
+    learner_ref, collector.learner = collector.learner, None
+    try:
+        blob = pickle.dumps(collector)
+    finally:
+        collector.learner = learner_ref
+    state = {
+        "learner": learner.state_dict(), "collector": blob, "gen": gen.get_state(),
+        "torch_rng": torch.get_rng_state(), "iteration": iteration, "hl_steps": hl_steps,
+        "episodes": episodes,
+        "prior_memo": provider._memo if provider else None,
+        "prior_stats": provider.stats if provider else None,
+    }
+    tmp = path.with_suffix(".tmp")
+    torch.save(state, tmp)
+    tmp.replace(path)  # atomic: a killed process never leaves a half-written checkpoint
+
+
+@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="config")
+def main(cfg: DictConfig) -> float:
+    result = train(cfg, run_dir())
+    print(json.dumps({k: result[k] for k in ("task", "method", "seed", "success_rate", "env_steps")}))
+    return result["success_rate"]
