@@ -1,0 +1,30 @@
+"""Evaluate a saved run: rebuild its env and learner from config.yaml, load checkpoint.pt."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import torch
+from omegaconf import OmegaConf
+
+from llmhrl.runner import build
+from llmhrl.runner.evaluate import evaluate
+
+
+def evaluate_run(run_dir: Path, episodes: int = 100, greedy: bool = True, seed: int = 0,
+                 write: bool = False) -> dict:
+    run_dir = Path(run_dir)
+    cfg_path, ckpt_path = run_dir / "config.yaml", run_dir / "checkpoint.pt"
+    for p in (cfg_path, ckpt_path):
+        if not p.exists():
+            raise FileNotFoundError(f"{p} not found: is {run_dir} a finished llmhrl run directory?")
+    cfg = OmegaConf.load(cfg_path)
+    env = build.option_env(cfg)
+    learner = build.learner(cfg, env)
+    learner.load_state_dict(torch.load(ckpt_path, weights_only=False)["learner"])
+    result = evaluate(env, learner, episodes, greedy, seed)
+    result.update({"task": cfg.task.name, "method": cfg.method.name, "seed": int(cfg.seed)})
+    if write:
+        (run_dir / "eval.json").write_text(json.dumps(result, indent=2))
+    return result

@@ -1,0 +1,28 @@
+"""Shared fixtures: composed configs with tiny budgets."""
+
+import os
+
+import pytest
+from hydra import compose, initialize_config_dir
+
+from llmhrl.runner.train import CONF_DIR
+
+os.environ.setdefault("WANDB_MODE", "disabled")
+
+TINY = [
+    "train.env_steps=1500", "train.progress=false", "eval.episodes=3",
+    "learner.num_envs=4", "learner.rollout_len=8", "learner.minibatch_size=16", "learner.epochs=1",
+]
+
+
+def make_cfg(*overrides: str):
+    with initialize_config_dir(CONF_DIR, version_base="1.3"):
+        return compose("config", overrides=list(overrides))
+
+
+@pytest.fixture
+def tiny_cfg():
+    def _make(*overrides: str):
+        return make_cfg(*TINY, *overrides)
+
+    return _make

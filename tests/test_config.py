@@ -1,0 +1,50 @@
+"""Every config group option composes; bad overrides fail before anything is built."""
+
+import subprocess
+import sys
+
+import pytest
+
+from llmhrl.cli import config_groups
+from llmhrl.runner import build
+from tests.conftest import make_cfg
+
+
+@pytest.mark.parametrize(
+    "group,option", [(g, o) for g, opts in config_groups().items() for o in opts]
+)
+def test_every_option_composes(group, option):
+    cfg = make_cfg(f"{group}={option}")
+    assert cfg[group].name == option
+
+
+def _cli(*args, timeout=120):
+    return subprocess.run([sys.executable, "-m", "llmhrl.cli", *args], capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def test_typo_in_override_fails_with_hydra_message():
+    r = _cli("train", "taks=unlock_reach")
+    assert r.returncode != 0
+    assert "taks" in r.stderr
+
+
+def test_unknown_option_fails_listing_choices():
+    r = _cli("train", "task=unlock_rech")
+    assert r.returncode != 0
+    assert "unlock_reach" in r.stderr  # Hydra lists the available options
+
+
+def test_semantic_checks_name_the_fix():
+    with pytest.raises(build.ConfigError, match="prior=minilm"):
+        build.check(make_cfg("method=llmxhrl", "prior=none"))
+    with pytest.raises(build.ConfigError, match="env_steps"):
+        build.check(make_cfg("train.env_steps=0"))
+
+
+def test_help_lists_groups():
+    out = _cli("--help").stdout
+    for g in ("env", "task", "method", "prior", "learner", "logger"):
+        assert f"{g}:" in out
+    hydra_help = _cli("train", "--help").stdout
+    assert "key_corridor_v1" in hydra_help and "llmxhrl" in hydra_help
