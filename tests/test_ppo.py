@@ -1,0 +1,73 @@
+"""PPO pieces: the ratio on fresh data, SMDP GAE against a plain loop, the lambda schedule."""
+
+import numpy as np
+import pytest
+import torch
+
+from llmhrl.learners.rollout import Collector
+from llmhrl.learners.schedules import lambda_at
+from llmhrl.runner import build
+
+
+def _setup(tiny_cfg):
+    cfg = tiny_cfg("prior=simulated", "prior.error_rate=0.2")
+    torch.manual_seed(0)
+    envs = [build.option_env(cfg) for _ in range(4)]
+    learner = build.learner(cfg, envs[0])
+    prior = build.prior_fn(build.prior_provider(cfg), envs[0].library.descriptions)
+    return cfg, envs, learner, Collector(envs, learner, envs[0].n_actions, seed=0), prior
+
+
+def test_ratio_is_one_on_fresh_data_with_nonzero_prior(tiny_cfg):
+    cfg, envs, learner, collector, prior = _setup(tiny_cfg)
+    batch = collector.collect(8, prior, lam=0.7)
+    assert batch["prior_bias"].abs().sum() > 0
+    learner.advantages(batch, learner.value(learner.obs_td(collector.obs)))
+    out = learner.loss(batch.reshape(-1).clone())
+    assert abs(float(out["mean_ratio"]) - 1.0) < 1e-5
+    assert abs(float(out["max_ratio"]) - 1.0) < 1e-5
+    # Without the stored prior the ratio is wrong: the bias is part of the behaviour policy.
+    wrong = batch.reshape(-1).clone()
+    wrong["prior_bias"] = torch.zeros_like(wrong["prior_bias"])
+    assert abs(float(learner.loss(wrong)["max_ratio"]) - 1.0) > 1e-3
+
+
+def test_smdp_gae_matches_plain_loop(tiny_cfg):
+    cfg, envs, learner, collector, prior = _setup(tiny_cfg)
+    batch = collector.collect(8, None, lam=0.0)
+    T, N = batch.batch_size
+    gen = torch.Generator().manual_seed(1)
+    batch["reward"] = torch.rand(T, N, generator=gen)
+    batch["duration"] = torch.randint(1, 10, (T, N), generator=gen)
+    batch["done"][3, 1] = True
+    batch["terminated"][3, 1] = True
+    batch["done"][5, 2] = True  # a truncation: bootstraps from next_state_value
+    batch["next_state_value"][5, 2] = 0.37
+    nv = learner.value(learner.obs_td(collector.obs))
+    learner.advantages(batch, nv)
+    g, lm = learner.cfg.gamma, learner.cfg.gae_lambda
+    v = batch["state_value"][..., 0]
+    for n in range(N):
+        adv = 0.0
+        for t in reversed(range(T)):
+            gamma = g ** float(batch["duration"][t, n])
+            done, term = bool(batch["done"][t, n]), bool(batch["terminated"][t, n])
+            nxt = float(nv[n, 0]) if t == T - 1 else float(v[t + 1, n])
+            if done:
+                nxt = 0.0 if term else float(batch["next_state_value"][t, n, 0])
+            delta = float(batch["reward"][t, n]) + gamma * nxt - float(v[t, n])
+            adv = delta + (0.0 if done else gamma * lm * adv)
+            assert abs(adv - float(batch["advantage"][t, n, 0])) < 1e-4
+
+
+def test_lambda_schedule():
+    assert lambda_at(0.0) == 1.0
+    assert lambda_at(0.4, end_frac=0.8) == pytest.approx(0.5)
+    assert lambda_at(0.9, end_frac=0.8) == 0.0
+    assert lambda_at(1.0, end_frac=1.0) == 0.0
+    xs = np.linspace(0, 1, 11)
+    for kind in ("linear", "cosine", "exponential"):
+        ys = [lambda_at(x, kind=kind) for x in xs]
+        assert all(a >= b for a, b in zip(ys, ys[1:])) and ys[-1] == 0.0
+    with pytest.raises(ValueError, match="unknown lambda schedule"):
+        lambda_at(0.5, kind="step")

@@ -1,0 +1,81 @@
+"""Priors: p_CS = log_softmax(F), the paper's question format, simulated and MiniLM providers."""
+
+import numpy as np
+import pytest
+import torch
+
+from llmhrl.priors.base import PriorQuery, p_cs
+from llmhrl.priors.minilm import MiniLMPrior, skill_phrase, split_goal
+from llmhrl.priors.prompts import question
+from llmhrl.priors.simulated import SimulatedPrior
+
+SKILLS = tuple(f"{v}:{c}:{o}" for v, o in (("pick", "key"), ("unlock", "door"), ("goto", "box"))
+               for c in ("green", "blue", "red"))
+
+
+def test_p_cs_is_log_softmax_of_F():
+    F = np.array([0, 1, 0, 0, 1], dtype=np.float32)
+    p = p_cs(F)
+    expected = F - np.log(np.exp(F).sum())
+    assert torch.allclose(p, torch.tensor(expected), atol=1e-6)
+    assert torch.isclose(p.exp().sum(), torch.tensor(1.0))
+
+
+def test_question_format_matches_appendix():
+    q = question("open the locked green door and go to the blue box", "pick:green:key",
+                 "unlock:green:door")
+    assert q == ("Goal: open the locked green door and go to the blue box\n"
+                 "So far: pick:green:key\nQuestion: Should I unlock:green:door?\nAnswer:")
+
+
+def test_simulated_exact_and_labeled():
+    p = SimulatedPrior(error_rate=0.0)
+    F = p.answer(PriorQuery("g", "", SKILLS, oracle="unlock:blue:door"))
+    assert F.tolist() == [float(s == "unlock:blue:door") for s in SKILLS]
+    assert not p.is_language_model and "simulated" in p.name
+
+
+def test_simulated_error_rate_is_measured_and_deterministic():
+    p = SimulatedPrior(error_rate=0.2, seed=3)
+    wrong = []
+    for i in range(400):
+        q = PriorQuery(f"goal {i}", "", SKILLS, oracle=SKILLS[i % len(SKILLS)])
+        F = p.answer(q)
+        truth = np.array([s == q.oracle for s in SKILLS])
+        wrong.append(((F > 0.5) != truth).mean())
+        assert np.array_equal(F, SimulatedPrior(error_rate=0.2, seed=3).answer(q))
+    assert 0.15 < np.mean(wrong) < 0.25
+
+
+def test_simulated_rejects_bad_error_rate():
+    with pytest.raises(ValueError, match="error_rate"):
+        SimulatedPrior(error_rate=1.5)
+
+
+def test_memo_counts_hits():
+    p = SimulatedPrior()
+    q = PriorQuery("g", "", SKILLS, oracle=SKILLS[0])
+    p.answer(q)
+    p.answer(q)
+    assert (p.stats.queries, p.stats.live_calls, p.stats.cache_hits) == (2, 1, 1)
+    assert p.stats.questions == 2 * len(SKILLS)
+
+
+def test_goal_clauses_and_skill_phrases():
+    steps, constraints = split_goal(
+        "pick up a purple key, then open the purple door and go to the red ball, "
+        "avoid the yellow and grey doors")
+    assert steps == ["pick up a purple key", "open the purple door", "go to the red ball"]
+    assert constraints == ["avoid the yellow and grey doors"]
+    assert skill_phrase("pick:green:key") == "pick up the green key"
+    assert skill_phrase("drop") == "drop the carried object"
+
+
+def test_minilm_reads_goal_progress():
+    p = MiniLMPrior()
+    goal = "pick up a blue key, then open the blue door and go to the red box"
+    F0 = p.answer(PriorQuery(goal, "", SKILLS))
+    assert SKILLS[int(F0.argmax())] == "pick:blue:key"
+    F2 = p.answer(PriorQuery(goal, "pick:blue:key, unlock:blue:door", SKILLS))
+    assert SKILLS[int(F2.argmax())] == "goto:red:box"
+    assert F0.sum() == 1 and p.is_language_model

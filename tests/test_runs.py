@@ -1,0 +1,104 @@
+"""Runs end to end: run directory contents, determinism, exact resume, CLI train/eval/multirun."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from llmhrl.learners import rollout
+from llmhrl.runner.train import train
+from tests.conftest import TINY
+
+VOLATILE = {"steps_per_s"}
+
+
+def _metrics(d):
+    rows = [json.loads(line) for line in (d / "metrics.jsonl").read_text().splitlines()]
+    return [{k: v for k, v in r.items() if k not in VOLATILE} for r in rows]
+
+
+def _eval(d):
+    e = json.loads((d / "eval.json").read_text())
+    e.pop("train_wall_s")
+    return e
+
+
+def test_run_directory_and_eval_without_prior(tiny_cfg, tmp_path):
+    cfg = tiny_cfg("prior=simulated")
+    result = train(cfg, tmp_path)
+    for name in ("config.yaml", "metrics.jsonl", "checkpoint.pt", "eval.json"):
+        assert (tmp_path / name).exists()
+    row = _metrics(tmp_path)[-1]
+    for k in ("env_steps", "hl_steps", "train_success", "train_return", "lambda",
+              "prior_queries", "prior"):
+        assert k in row
+    assert row["prior_queries"] > 0 and row["prior"].startswith("simulated")
+    assert row["env_steps"] >= 1500
+    for k in ("success_rate", "mean_return", "env_steps", "episodes"):
+        assert k in result
+    assert result["prior_queries"] == 0 and result["lambda"] == 0.0 and result["prior"] is None
+    assert result["train_prior_is_language_model"] is False
+
+
+def test_same_seed_same_metrics(tiny_cfg, tmp_path):
+    cfg = tiny_cfg("prior=simulated")
+    train(cfg, tmp_path / "a")
+    train(cfg, tmp_path / "b")
+    assert _metrics(tmp_path / "a") == _metrics(tmp_path / "b")
+    assert _eval(tmp_path / "a") == _eval(tmp_path / "b")
+    other = tiny_cfg("prior=simulated", "seed=1")
+    train(other, tmp_path / "c")
+    assert _metrics(tmp_path / "a") != _metrics(tmp_path / "c")
+
+
+def test_interrupted_run_resumes_to_the_same_result(tiny_cfg, tmp_path, monkeypatch):
+    cfg = tiny_cfg("prior=simulated", "train.checkpoint_every=2", "train.env_steps=3000")
+    train(cfg, tmp_path / "full")
+
+    real = rollout.Collector.collect
+    calls = {"n": 0}
+
+    def crash(self, *a, **k):
+        calls["n"] += 1
+        if calls["n"] == 6:
+            raise KeyboardInterrupt
+        return real(self, *a, **k)
+
+    monkeypatch.setattr(rollout.Collector, "collect", crash)
+    with pytest.raises(KeyboardInterrupt):
+        train(cfg, tmp_path / "cut")
+    assert not (tmp_path / "cut" / "eval.json").exists()
+    monkeypatch.setattr(rollout.Collector, "collect", real)
+    train(cfg, tmp_path / "cut")
+    assert _metrics(tmp_path / "full") == _metrics(tmp_path / "cut")
+    assert _eval(tmp_path / "full") == _eval(tmp_path / "cut")
+
+
+def _cli(*args, timeout=300):
+    return subprocess.run([sys.executable, "-m", "llmhrl.cli", *args], capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def test_cli_train_then_eval(tmp_path):
+    run = tmp_path / "run"
+    r = _cli("train", "task=key_corridor_v1", "prior=simulated", *TINY, f"hydra.run.dir={run}")
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert json.loads((run / "eval.json").read_text())["task"] == "key_corridor_v1"
+    r = _cli("eval", str(run), "--episodes", "3")
+    assert r.returncode == 0, r.stderr[-2000:]
+    out = json.loads(r.stdout)
+    assert out["episodes"] == 3 and out["prior_queries"] == 0
+    r = _cli("eval", str(tmp_path / "nowhere"))
+    assert r.returncode != 0 and "finished llmhrl run directory" in (r.stderr + r.stdout)
+
+
+def test_cli_multirun_sweep(tmp_path):
+    r = _cli("train", "-m", "seed=0,1", "method=llmxhrl,vanilla", "prior=simulated", *TINY,
+             "eval.episodes=2", f"hydra.sweep.dir={tmp_path}")
+    assert r.returncode == 0, r.stderr[-2000:]
+    evals = sorted(tmp_path.glob("*/eval.json"))
+    assert len(evals) == 4
+    assert (tmp_path / "multirun.yaml").exists()
+    methods = sorted(json.loads(p.read_text())["method"] for p in evals)
+    assert methods == ["llmxhrl", "llmxhrl", "vanilla", "vanilla"]
