@@ -102,3 +102,9 @@ def test_cli_multirun_sweep(tmp_path):
     assert (tmp_path / "multirun.yaml").exists()
     methods = sorted(json.loads(p.read_text())["method"] for p in evals)
     assert methods == ["llmxhrl", "llmxhrl", "vanilla", "vanilla"]
+
+
+def test_wandb_logger_runs_disabled(tiny_cfg, tmp_path):
+    cfg = tiny_cfg("prior=simulated", "logger=wandb", "logger.mode=disabled")
+    result = train(cfg, tmp_path)
+    assert result["episodes"] == 3 and (tmp_path / "metrics.jsonl").exists()

@@ -1,4 +1,5 @@
-# Vanilla HRL: the same learner with no prior (lambda = 0 throughout, no provider built).
+# Vanilla HRL: the same learner with no prior (lambda = 0 throughout, no provider built;
+# the prior group is ignored, though its name still appears in the run directory).
 name: vanilla
 use_prior: false
 lambda_schedule:
