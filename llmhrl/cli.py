@@ -77,6 +77,22 @@ def groups() -> None:
         typer.echo(f"{g}: {', '.join(opts)}")
 
 
+@app.command()
+def summary(
+    root: Path = typer.Argument(..., help="a run directory, or a sweep directory holding runs"),
+) -> None:
+    """Table of runs: prior, eval success, primitive steps to 90% training success, wall time."""
+    from llmhrl.analysis.summary import find_runs, summarize
+
+    typer.echo("| task | method | prior | seed | eval success | steps to 90% | train steps | wall s |")
+    typer.echo("|---|---|---|---|---|---|---|---|")
+    for run in find_runs(root):
+        r = summarize(run)
+        wall = f"{r['wall_s']:.0f}" if r["wall_s"] else "-"
+        typer.echo(f"| {r['task']} | {r['method']} | {r['prior']} | {r['seed']} | {r['eval_success']} "
+                   f"| {r['steps_to_90']} | {r['train_env_steps']} | {wall} |")
+
+
 @app.command("prior-accuracy")
 def prior_accuracy(
     task: str = typer.Option("unlock_reach", help="task name"),

@@ -108,3 +108,12 @@ def test_wandb_logger_runs_disabled(tiny_cfg, tmp_path):
     cfg = tiny_cfg("prior=simulated", "logger=wandb", "logger.mode=disabled")
     result = train(cfg, tmp_path)
     assert result["episodes"] == 3 and (tmp_path / "metrics.jsonl").exists()
+
+
+def test_steps_to_success_by_hand():
+    from llmhrl.analysis.summary import steps_to_success
+
+    rows = [{"env_steps": 100 * i, "train_success": s}
+            for i, s in enumerate([0.0, None, 0.7, 0.9, 1.0, 0.95, 1.0])]
+    assert steps_to_success(rows, 0.9) == 500  # mean(0.9, 1.0, 0.95) is the first >= 0.9
+    assert steps_to_success(rows, 0.99) is None

@@ -1,0 +1,36 @@
+"""Per-run summaries: final evaluation, and primitive steps to first reach a training success rate."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+
+def read_metrics(run_dir: Path) -> list[dict]:
+    return [json.loads(line) for line in (Path(run_dir) / "metrics.jsonl").read_text().splitlines()]
+
+
+def steps_to_success(rows: list[dict], threshold: float = 0.9, window: int = 3) -> int | None:
+    """Primitive env steps at which the moving average (over ``window`` iterations) of training
+    success first reaches ``threshold``; None if it never does."""
+    s = [r["train_success"] or 0.0 for r in rows]
+    for i in range(window - 1, len(s)):
+        if sum(s[i - window + 1 : i + 1]) / window >= threshold:
+            return int(rows[i]["env_steps"])
+    return None
+
+
+def summarize(run_dir: Path) -> dict:
+    run_dir = Path(run_dir)
+    rows = read_metrics(run_dir)
+    ev = json.loads((run_dir / "eval.json").read_text()) if (run_dir / "eval.json").exists() else {}
+    return {
+        "run": str(run_dir), "task": ev.get("task"), "method": ev.get("method"),
+        "seed": ev.get("seed"), "prior": rows[0].get("prior") if rows else None,
+        "eval_success": ev.get("success_rate"), "train_env_steps": rows[-1]["env_steps"] if rows else 0,
+        "steps_to_90": steps_to_success(rows, 0.9), "wall_s": ev.get("train_wall_s"),
+    }
+
+
+def find_runs(root: Path) -> list[Path]:
+    return sorted(p.parent for p in Path(root).rglob("metrics.jsonl"))
