@@ -68,3 +68,17 @@ def test_defective_keys_do_not_open_the_door():
         assert u.carrying.defective
         assert env.step(lib[f"unlock:{c}:door"])[4]["status"] == "failure"
         assert u.door.is_locked
+
+
+@pytest.mark.parametrize("task", sorted(TASKS))
+def test_fast_grid_encoding_matches_minigrid(task):
+    env = OptionEnv(make_task(task), minigrid_skills())
+    rng = np.random.default_rng(1)
+    for seed in range(5):
+        env.reset(seed=seed)
+        for _ in range(30):
+            _, _, term, trunc, _ = env.step(int(rng.integers(env.n_actions)))
+            u = env.unwrapped
+            assert np.array_equal(u._encode_grid(), u.grid.encode())
+            if term or trunc:
+                break

@@ -15,3 +15,4 @@ hidden: 256           # MLP width
 embed_dim: 8          # embedding size of every observation symbol
 word_dim: 16          # word embedding shared by goal tokens and skill descriptions
 skill_head: true      # score each skill from its description (false: one output per skill)
+head_hidden: 64       # width of the per-skill scoring MLP (runs once per skill per state)

@@ -2,3 +2,5 @@
 name: key_corridor_v1
 env: minigrid
 env_steps: 500000
+max_decisions: 96     # random exploration needs more decisions here (0 successes in 400 random
+                      # episodes at 48, 5% at 96)

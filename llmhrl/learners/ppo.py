@@ -43,6 +43,7 @@ class PPOConfig:
     hidden: int = 256
     embed_dim: int = 8
     word_dim: int = 16
+    head_hidden: int = 64
     skill_head: bool = True
 
 
@@ -117,8 +118,12 @@ class PolicyNet(nn.Module):
             self.register_buffer("skill_tokens", torch.as_tensor(skill_tokens, dtype=torch.long))
             self.words = nn.Embedding(vocab_size, d)
             n_match = skill_tokens.shape[1] * spec[text_key][0][0]
-            self.head = nn.Sequential(nn.Linear(cfg.hidden + skill_tokens.shape[1] * d + n_match, cfg.hidden),
-                                      nn.Tanh(), nn.Linear(cfg.hidden, 1))
+            # The first layer of the per-skill MLP on [h, skill words, matches] is split into its
+            # three blocks, so the state and skill parts are computed once, not once per pair.
+            self.head_state = nn.Linear(cfg.hidden, cfg.head_hidden)
+            self.head_skill = nn.Linear(skill_tokens.shape[1] * d, cfg.head_hidden, bias=False)
+            self.head_match = nn.Linear(n_match, cfg.head_hidden, bias=False)
+            self.head = nn.Sequential(nn.Tanh(), nn.Linear(cfg.head_hidden, 1))
         with torch.no_grad():  # near-uniform initial policy, so the prior decides early choices
             self.head[-1].weight.mul_(0.01)
             self.head[-1].bias.zero_()
@@ -131,10 +136,9 @@ class PolicyNet(nn.Module):
         goal = self.words(obs[self.keys.index(self.text_key)].long())  # [B, L, d]
         skills = self.words(self.skill_tokens)  # [A, T, d]
         match = torch.einsum("atd,bld->batl", skills, goal) / skills.shape[-1] ** 0.5
-        B, A = h.shape[0], skills.shape[0]
-        feats = torch.cat([h.unsqueeze(1).expand(B, A, -1), skills.flatten(1).expand(B, A, -1),
-                           match.flatten(2)], dim=-1)
-        return self.head(feats).squeeze(-1) + prior_bias
+        pre = (self.head_state(h).unsqueeze(-2) + self.head_skill(skills.flatten(1))
+               + self.head_match(match.flatten(-2)))  # [B, A, head_hidden]
+        return self.head(pre).squeeze(-1) + prior_bias
 
 
 class ValueNet(nn.Module):

@@ -41,8 +41,9 @@ def check(cfg: DictConfig) -> None:
 
 
 def option_env(cfg: DictConfig) -> OptionEnv:
+    max_decisions = cfg.task.get("max_decisions") or cfg.env.max_decisions  # a task may need more
     return OptionEnv(make_task(cfg.task.name), skill_library(cfg), gamma=cfg.learner.gamma,
-                     max_decisions=cfg.env.max_decisions)
+                     max_decisions=max_decisions)
 
 
 def prior_provider(cfg: DictConfig) -> PriorProvider:

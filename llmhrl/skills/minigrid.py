@@ -14,7 +14,6 @@ from __future__ import annotations
 
 from collections import deque
 
-import numpy as np
 from minigrid.core.constants import COLOR_NAMES, DIR_TO_VEC
 
 from llmhrl.skills.base import Skill, SkillLibrary, SkillStatus
@@ -23,31 +22,37 @@ LEFT, RIGHT, FORWARD, PICKUP, DROP, TOGGLE, DONE = range(7)
 
 
 def plan_to_face(env, targets: set[tuple[int, int]]) -> list[int] | None:
-    """Shortest primitive action list that leaves the agent facing one of ``targets``."""
+    """Shortest primitive action list that leaves the agent facing one of ``targets``.
+
+    Breadth-first search over states ``(cell * 4 + direction)`` with flat parent arrays.
+    """
     if not targets:
         return None
-    grid, w = env.grid, env.grid.width
-    free = np.array([c is None or c.can_overlap() for c in grid.grid], dtype=bool)
-    start = (int(env.agent_pos[0]), int(env.agent_pos[1]), int(env.agent_dir))
-    parent = {start: None}
+    cells = env.grid.grid
+    w = env.grid.width
+    free = [c is None or c.can_overlap() for c in cells]
+    goal = [False] * len(cells)
+    for x, y in targets:
+        goal[y * w + x] = True
+    step = [1, w, -1, -w]  # DIR_TO_VEC as flat cell offsets: right, down, left, up
+    start = (int(env.agent_pos[1]) * w + int(env.agent_pos[0])) * 4 + int(env.agent_dir)
+    parent = {start: (-1, -1)}
     queue = deque([start])
     while queue:
         state = queue.popleft()
-        x, y, d = state
-        dx, dy = DIR_TO_VEC[d]
-        if (x + dx, y + dy) in targets:
+        cell, d = divmod(state, 4)
+        ahead = cell + step[d]
+        if goal[ahead]:
             actions = []
-            while parent[state] is not None:
+            while state != start:
                 state, a = parent[state]
                 actions.append(a)
             return actions[::-1]
-        nxt = [((x, y, (d - 1) % 4), LEFT), ((x, y, (d + 1) % 4), RIGHT)]
-        if free[(y + dy) * w + x + dx]:
-            nxt.append(((x + dx, y + dy, d), FORWARD))
-        for s, a in nxt:
-            if s not in parent:
-                parent[s] = (state, a)
-                queue.append(s)
+        for nxt, a in ((cell * 4 + (d - 1) % 4, LEFT), (cell * 4 + (d + 1) % 4, RIGHT),
+                       (ahead * 4 + d if free[ahead] else -1, FORWARD)):
+            if nxt >= 0 and nxt not in parent:
+                parent[nxt] = (state, a)
+                queue.append(nxt)
     return None
 
 
@@ -57,7 +62,7 @@ def find(env, obj_type: str, color: str, where=None) -> set[tuple[int, int]]:
     return {
         (i % w, i // w)
         for i, c in enumerate(env.grid.grid)
-        if c is not None and c.type == obj_type and c.color == color and (where is None or where(c))
+        if c is not None and c.color == color and c.type == obj_type and (where is None or where(c))
     }
 
 

@@ -135,8 +135,28 @@ class TaskEnv(MiniGridEnv):
         info["success"] = self.success
         return obs, float(reward), terminated, truncated, info
 
+    def _encode_grid(self) -> np.ndarray:
+        """``Grid.encode()`` at a fraction of its cost: walls never move within an episode, so
+        their encoding is kept from the reset and only the other cells are visited each step."""
+        if getattr(self, "_walls_grid", None) is not self.grid:
+            img = self.grid.encode()
+            w = self.width
+            self._open_cells = []
+            for i, c in enumerate(self.grid.grid):
+                if c is None or c.type != "wall":
+                    img[i % w, i // w] = (OBJECT_TO_IDX["empty"], 0, 0)
+                    self._open_cells.append((i, i % w, i // w))
+            self._walls_img, self._walls_grid = img, self.grid
+        img = self._walls_img.copy()
+        cells = self.grid.grid
+        for i, x, y in self._open_cells:
+            c = cells[i]
+            if c is not None:
+                img[x, y] = c.encode()
+        return img
+
     def gen_obs(self):
-        image = self.grid.encode()
+        image = self._encode_grid()
         carried = self.carrying
         x, y = self.agent_pos
         image[x, y] = (
@@ -149,4 +169,6 @@ class TaskEnv(MiniGridEnv):
             if carried is not None
             else np.zeros(2, dtype=np.int64)
         )
-        return {"image": image, "carrying": carrying, "goal_tokens": tokenize_goal(self.goal_text)}
+        if getattr(self, "_tokens_for", None) != self.goal_text:  # once per episode
+            self._tokens, self._tokens_for = tokenize_goal(self.goal_text), self.goal_text
+        return {"image": image, "carrying": carrying, "goal_tokens": self._tokens.copy()}
