@@ -66,7 +66,7 @@ def test_goal_clauses_and_skill_phrases():
         "pick up a purple key, then open the purple door and go to the red ball, "
         "avoid the yellow and grey doors")
     assert steps == ["pick up a purple key", "open the purple door", "go to the red ball"]
-    assert constraints == ["avoid the yellow and grey doors"]
+    assert constraints == ["the yellow door", "the grey door"]
     assert skill_phrase("pick:green:key") == "pick up the green key"
     assert skill_phrase("drop") == "drop the carried object"
 

@@ -7,10 +7,12 @@ model for the language understanding it can do, with no task knowledge:
 1. the goal is split into ordered clauses at the connectives of English ("," "then" "and");
    a clause that begins with "avoid" / "do not" is a constraint, not a step;
 2. each skill description (``pick:green:key``) is read as the phrase "pick up the green key";
-3. progress: every skill of ``l_traj`` marks the clause it is most similar to as done, and the
-   step to take is the first clause after the last one done;
-4. "Yes" goes to the skill most similar to that step, minus its similarity to the constraints,
-   among the skills not already done.
+3. progress: a skill of ``l_traj`` marks a clause done when it is among the ``done_rank`` best
+   readings of that clause among all skills; the step to take is the first clause after the
+   last one done;
+4. "Yes" goes to the skills whose similarity to that step is within ``yes_margin`` of the best,
+   among the skills not already done and not matching a constraint ("avoid the yellow and grey
+   doors" -> "the yellow door", "the grey door") above ``constraint_threshold``.
 
 Its measured accuracy against the oracle is reported by ``llmhrl prior accuracy``.
 """
@@ -37,14 +39,28 @@ def skill_phrase(description: str) -> str:
     return f"{VERB_PHRASES.get(verb, verb)} {' '.join(rest)}"
 
 
+_COORDINATED = re.compile(r"^(?:the |a )?((?:\w+(?:, | and | or ))+\w+) (\w+?)s?$")
+
+
+def constraint_items(clause: str) -> list[str]:
+    """"avoid the yellow and grey doors" -> ["the yellow door", "the grey door"]: the
+    coordinated modifiers of a plural noun distribute over it."""
+    body = _NEGATION.sub("", clause).strip()
+    m = _COORDINATED.match(body)
+    if not m:
+        return [body]
+    mods = re.split(r", | and | or ", m.group(1))
+    return [f"the {mod} {m.group(2)}" for mod in mods]
+
+
 def split_goal(goal: str) -> tuple[list[str], list[str]]:
-    """Goal -> (ordered steps, constraints)."""
+    """Goal -> (ordered steps, constraint items)."""
     steps, constraints = [], []
     for piece in (p.strip() for p in goal.lower().split(",")):
         if not piece:
             continue
         if _NEGATION.match(piece):
-            constraints.append(piece)
+            constraints.extend(constraint_items(piece))
             continue
         for clause in re.split(r"\bthen\b|\band\b", piece):
             if clause.strip():
@@ -57,9 +73,11 @@ class MiniLMPrior(PriorProvider):
 
     name = "minilm(all-MiniLM-L6-v2)"
 
-    def __init__(self, done_threshold: float = 0.3, constraint_weight: float = 1.0, top_k: int = 1):
+    def __init__(self, done_rank: int = 2, constraint_threshold: float = 0.75,
+                 yes_margin: float = 0.05):
         super().__init__()
-        self.done_threshold, self.constraint_weight, self.top_k = done_threshold, constraint_weight, top_k
+        self.done_rank, self.constraint_threshold = done_rank, constraint_threshold
+        self.yes_margin = yes_margin
         self._model = None
         self._emb: dict[str, np.ndarray] = {}
 
@@ -92,19 +110,19 @@ class MiniLMPrior(PriorProvider):
         progress = 0
         if steps and done:
             C = self.embed(steps)
-            sims = self.embed([skill_phrase(d) for d in done]) @ C.T
-            for row in sims:
-                if row.max() >= self.done_threshold:
-                    progress = max(progress, int(row.argmax()) + 1)
+            ranked = np.argsort(-(S @ C.T), axis=0)[: self.done_rank]  # best readings per clause
+            index = {s: i for i, s in enumerate(query.skills)}
+            for d in done:
+                hit = [j for j in range(len(steps)) if index.get(d, -1) in ranked[:, j]]
+                if hit:
+                    progress = max(progress, max(hit) + 1)
         target = steps[min(progress, len(steps) - 1)] if steps else query.goal
         score = S @ self.embed([target])[0]
         if constraints:
-            score = score - self.constraint_weight * (S @ self.embed(constraints).T).max(axis=1)
+            score[(S @ self.embed(constraints).T).max(axis=1) >= self.constraint_threshold] = -np.inf
         score[[i for i, s in enumerate(query.skills) if s in done]] = -np.inf
         return score
 
     def _answer(self, query: PriorQuery) -> np.ndarray:
         score = self.scores(query)
-        F = np.zeros(len(query.skills), dtype=np.float32)
-        F[np.argsort(-score)[: self.top_k]] = 1.0
-        return F
+        return (score >= score.max() - self.yes_margin).astype(np.float32)

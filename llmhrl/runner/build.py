@@ -51,8 +51,9 @@ def prior_provider(cfg: DictConfig) -> PriorProvider:
     if name == "minilm":
         from llmhrl.priors.minilm import MiniLMPrior
 
-        return MiniLMPrior(done_threshold=cfg.prior.done_threshold,
-                           constraint_weight=cfg.prior.constraint_weight, top_k=cfg.prior.top_k)
+        return MiniLMPrior(done_rank=cfg.prior.done_rank,
+                           constraint_threshold=cfg.prior.constraint_threshold,
+                           yes_margin=cfg.prior.yes_margin)
     if name == "simulated":
         from llmhrl.priors.simulated import SimulatedPrior
 
