@@ -20,7 +20,7 @@ train:
 
 eval:
   episodes: 100                  # fresh seeded layouts, lambda = 0, no prior built
-  greedy: true                   # argmax action; false samples from pi
+  greedy: false                  # sample from pi (argmax can repeat a failing skill forever)
 
 hydra:
   run:

@@ -83,3 +83,10 @@ class PriorProvider:
 
     def describe(self) -> dict:
         return {"name": self.name, "is_language_model": self.is_language_model}
+
+    def state(self) -> dict:
+        """Answers given so far and counters, saved with a run's checkpoint."""
+        return {"memo": self._memo, "stats": self.stats}
+
+    def load_state(self, state: dict) -> None:
+        self._memo, self.stats = state["memo"], state["stats"]

@@ -65,8 +65,8 @@ def train(cfg: DictConfig, out: Path) -> dict:
         gen.set_state(state["gen"])
         torch.set_rng_state(state["torch_rng"])
         iteration, hl_steps, episodes = state["iteration"], state["hl_steps"], state["episodes"]
-        if provider is not None and state.get("prior_memo") is not None:
-            provider._memo, provider.stats = state["prior_memo"], state["prior_stats"]
+        if provider is not None and state.get("prior") is not None:
+            provider.load_state(state["prior"])
         lines = metrics_path.read_text().splitlines()[:iteration] if metrics_path.exists() else []
         metrics_path.write_text("".join(line + "\n" for line in lines))
     elif metrics_path.exists():
@@ -139,8 +139,7 @@ def save_checkpoint(path, learner, collector, gen, iteration, hl_steps, episodes
         "learner": learner.state_dict(), "collector": blob, "gen": gen.get_state(),
         "torch_rng": torch.get_rng_state(), "iteration": iteration, "hl_steps": hl_steps,
         "episodes": episodes,
-        "prior_memo": provider._memo if provider else None,
-        "prior_stats": provider.stats if provider else None,
+        "prior": provider.state() if provider else None,
     }
     tmp = path.with_suffix(".tmp")
     torch.save(state, tmp)
