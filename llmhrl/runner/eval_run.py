@@ -25,6 +25,8 @@ def evaluate_run(run_dir: Path, episodes: int = 100, greedy: bool = True, seed: 
     learner.load_state_dict(torch.load(ckpt_path, weights_only=False)["learner"])
     result = evaluate(env, learner, episodes, greedy, seed)
     result.update({"task": cfg.task.name, "method": cfg.method.name, "seed": int(cfg.seed)})
-    if write:
-        (run_dir / "eval.json").write_text(json.dumps(result, indent=2))
+    if write:  # keep what training recorded (train_prior, wall time), replace the evaluation
+        path = run_dir / "eval.json"
+        old = json.loads(path.read_text()) if path.exists() else {}
+        path.write_text(json.dumps({**old, **result}, indent=2))
     return result
