@@ -9,7 +9,7 @@ Providers backed by remote LLMs, a shared disk cache and replay files implement 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import torch
@@ -36,7 +36,6 @@ class PriorStats:
     questions: int = 0  # yes/no questions (one per skill per decision)
     cache_hits: int = 0  # decisions answered from memory
     live_calls: int = 0  # decisions that ran the model
-    extra: dict = field(default_factory=dict)
 
 
 def p_cs(F: np.ndarray | torch.Tensor) -> torch.Tensor:
