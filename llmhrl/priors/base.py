@@ -80,9 +80,6 @@ class PriorProvider:
     def _answer(self, query: PriorQuery) -> np.ndarray:  # pragma: no cover - abstract
         raise NotImplementedError
 
-    def describe(self) -> dict:
-        return {"name": self.name, "is_language_model": self.is_language_model}
-
     def state(self) -> dict:
         """Answers given so far and counters, saved with a run's checkpoint."""
         return {"memo": self._memo, "stats": self.stats}

@@ -39,6 +39,3 @@ class SimulatedPrior(PriorProvider):
             [self._flip(query.goal, query.traj, query.oracle, s) for s in query.skills], dtype=bool
         )
         return np.where(flips, 1.0 - truth, truth)
-
-    def describe(self) -> dict:
-        return {**super().describe(), "error_rate": self.error_rate}
