@@ -1,6 +1,8 @@
 """Shared fixtures: composed configs with tiny budgets."""
 
 import os
+import subprocess
+import sys
 
 import pytest
 from hydra import compose, initialize_config_dir
@@ -26,3 +28,9 @@ def tiny_cfg():
         return make_cfg(*TINY, *overrides)
 
     return _make
+
+
+def run_cli(*args, timeout=300):
+    """Run ``llmhrl`` in a subprocess, as a user would."""
+    return subprocess.run([sys.executable, "-m", "llmhrl.cli", *args], capture_output=True,
+                          text=True, timeout=timeout)

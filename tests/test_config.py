@@ -1,13 +1,10 @@
 """Every config group option composes; bad overrides fail before anything is built."""
 
-import subprocess
-import sys
-
 import pytest
 
 from llmhrl.cli import config_groups
 from llmhrl.runner import build
-from tests.conftest import make_cfg
+from tests.conftest import make_cfg, run_cli
 
 
 @pytest.mark.parametrize(
@@ -18,19 +15,15 @@ def test_every_option_composes(group, option):
     assert cfg[group].name == option
 
 
-def _cli(*args, timeout=120):
-    return subprocess.run([sys.executable, "-m", "llmhrl.cli", *args], capture_output=True,
-                          text=True, timeout=timeout)
-
 
 def test_typo_in_override_fails_with_hydra_message():
-    r = _cli("train", "taks=unlock_reach")
+    r = run_cli("train", "taks=unlock_reach")
     assert r.returncode != 0
     assert "taks" in r.stderr
 
 
 def test_unknown_option_fails_listing_choices():
-    r = _cli("train", "task=unlock_rech")
+    r = run_cli("train", "task=unlock_rech")
     assert r.returncode != 0
     assert "unlock_reach" in r.stderr  # Hydra lists the available options
 
@@ -43,8 +36,8 @@ def test_semantic_checks_name_the_fix():
 
 
 def test_help_lists_groups():
-    out = _cli("--help").stdout
+    out = run_cli("--help").stdout
     for g in ("env", "task", "method", "prior", "learner", "logger"):
         assert f"{g}:" in out
-    hydra_help = _cli("train", "--help").stdout
+    hydra_help = run_cli("train", "--help").stdout
     assert "key_corridor_v1" in hydra_help and "llmxhrl" in hydra_help

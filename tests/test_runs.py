@@ -1,14 +1,11 @@
 """Runs end to end: run directory contents, determinism, exact resume, CLI train/eval/multirun."""
 
 import json
-import subprocess
-import sys
-
 import pytest
 
 from llmhrl.learners import rollout
 from llmhrl.runner.train import train
-from tests.conftest import TINY
+from tests.conftest import TINY, run_cli
 
 VOLATILE = {"steps_per_s"}
 
@@ -75,26 +72,22 @@ def test_interrupted_run_resumes_to_the_same_result(tiny_cfg, tmp_path, monkeypa
     assert _eval(tmp_path / "full") == _eval(tmp_path / "cut")
 
 
-def _cli(*args, timeout=300):
-    return subprocess.run([sys.executable, "-m", "llmhrl.cli", *args], capture_output=True,
-                          text=True, timeout=timeout)
-
 
 def test_cli_train_then_eval(tmp_path):
     run = tmp_path / "run"
-    r = _cli("train", "task=key_corridor_v1", "prior=simulated", *TINY, f"hydra.run.dir={run}")
+    r = run_cli("train", "task=key_corridor_v1", "prior=simulated", *TINY, f"hydra.run.dir={run}")
     assert r.returncode == 0, r.stderr[-2000:]
     assert json.loads((run / "eval.json").read_text())["task"] == "key_corridor_v1"
-    r = _cli("eval", str(run), "--episodes", "3")
+    r = run_cli("eval", str(run), "--episodes", "3")
     assert r.returncode == 0, r.stderr[-2000:]
     out = json.loads(r.stdout)
     assert out["episodes"] == 3 and out["prior_queries"] == 0
-    r = _cli("eval", str(tmp_path / "nowhere"))
+    r = run_cli("eval", str(tmp_path / "nowhere"))
     assert r.returncode != 0 and "finished llmhrl run directory" in (r.stderr + r.stdout)
 
 
 def test_cli_multirun_sweep(tmp_path):
-    r = _cli("train", "-m", "seed=0,1", "method=llmxhrl,vanilla", "prior=simulated", *TINY,
+    r = run_cli("train", "-m", "seed=0,1", "method=llmxhrl,vanilla", "prior=simulated", *TINY,
              "eval.episodes=2", f"hydra.sweep.dir={tmp_path}")
     assert r.returncode == 0, r.stderr[-2000:]
     evals = sorted(tmp_path.glob("*/eval.json"))
@@ -117,3 +110,18 @@ def test_steps_to_success_by_hand():
             for i, s in enumerate([0.0, None, 0.7, 0.9, 1.0, 0.95, 1.0])]
     assert steps_to_success(rows, 0.9) == 500  # mean(0.9, 1.0, 0.95) is the first >= 0.9
     assert steps_to_success(rows, 0.99) is None
+
+
+def test_force_retrains_instead_of_resuming(tiny_cfg, tmp_path, monkeypatch):
+    train(tiny_cfg("prior=simulated"), tmp_path)
+    first = _metrics(tmp_path)
+    real, calls = rollout.Collector.collect, []
+
+    def counting(self, *a, **k):
+        calls.append(1)
+        return real(self, *a, **k)
+
+    monkeypatch.setattr(rollout.Collector, "collect", counting)
+    train(tiny_cfg("prior=simulated", "train.force=true"), tmp_path)
+    assert len(calls) == len(first) > 1  # every iteration ran again, none resumed
+    assert _metrics(tmp_path) == first  # same seed, same metrics

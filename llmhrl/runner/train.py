@@ -57,6 +57,8 @@ def train(cfg: DictConfig, out: Path) -> dict:
 
     ckpt_path = out / "checkpoint.pt"
     metrics_path = out / "metrics.jsonl"
+    if cfg.train.force:  # retrain from scratch: a finished run's checkpoint must not resume
+        ckpt_path.unlink(missing_ok=True)
     if ckpt_path.exists():
         state = torch.load(ckpt_path, weights_only=False)
         learner.load_state_dict(state["learner"])
