@@ -23,13 +23,13 @@ def test_ratio_is_one_on_fresh_data_with_nonzero_prior(tiny_cfg):
     batch = collector.collect(8, prior, lam=0.7)
     assert batch["prior_bias"].abs().sum() > 0
     learner.advantages(batch, learner.value(learner.obs_td(collector.obs)))
-    out = learner.loss(batch.reshape(-1).clone())
+    out = learner.loss_td(batch.reshape(-1).clone())
     assert abs(float(out["mean_ratio"]) - 1.0) < 1e-5
     assert abs(float(out["max_ratio"]) - 1.0) < 1e-5
     # Without the stored prior the ratio is wrong: the bias is part of the behaviour policy.
     wrong = batch.reshape(-1).clone()
     wrong["prior_bias"] = torch.zeros_like(wrong["prior_bias"])
-    assert abs(float(learner.loss(wrong)["max_ratio"]) - 1.0) > 1e-3
+    assert abs(float(learner.loss_td(wrong)["max_ratio"]) - 1.0) > 1e-3
 
 
 def test_smdp_gae_matches_plain_loop(tiny_cfg):

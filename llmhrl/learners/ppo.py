@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 from tensordict import TensorDict
-from tensordict.nn import InteractionType, TensorDictModule, set_interaction_type
+from tensordict.nn import TensorDictModule
 from torch import nn
 from torchrl.modules import ProbabilisticActor, ValueOperator
 from torchrl.objectives import ClipPPOLoss
@@ -65,10 +65,11 @@ class ObsEncoder(nn.Module):
         for k in self.keys:
             shape, n = spec[k]
             if self.grid[k]:
-                self.embeds[k] = nn.ModuleList(nn.Embedding(n, embed_dim) for _ in range(shape[-1]))
+                sizes = n if isinstance(n, tuple) else (n,) * shape[-1]
+                self.embeds[k] = nn.ModuleList(FastEmbedding(m, embed_dim) for m in sizes)
                 self.out_dim += int(np.prod(shape[:-1])) * embed_dim
             else:
-                self.embeds[k] = nn.Embedding(n, embed_dim)
+                self.embeds[k] = FastEmbedding(n, embed_dim)
                 self.out_dim += int(np.prod(shape)) * embed_dim
         for m in self.modules():
             if isinstance(m, nn.Embedding):
@@ -88,9 +89,41 @@ class ObsEncoder(nn.Module):
         return torch.cat(parts, dim=-1)
 
 
-def _mlp(inp: int, hidden: int, out: int) -> nn.Sequential:
-    return nn.Sequential(nn.Linear(inp, hidden), nn.Tanh(), nn.Linear(hidden, hidden), nn.Tanh(),
-                         nn.Linear(hidden, out))
+class _LookupIndexAdd(torch.autograd.Function):
+    """``weight[x]`` whose backward accumulates with ``index_add_``: several times faster on CPU
+    than the sort-based backward of ``nn.Embedding`` for small tables and large batches."""
+
+    @staticmethod
+    def forward(ctx, weight: torch.Tensor, x: torch.Tensor) -> torch.Tensor:
+        ctx.save_for_backward(x)
+        ctx.num = weight.shape[0]
+        return nn.functional.embedding(x, weight)
+
+    @staticmethod
+    def backward(ctx, grad: torch.Tensor):
+        (x,) = ctx.saved_tensors
+        d = grad.shape[-1]
+        gw = grad.new_zeros(ctx.num, d).index_add_(0, x.reshape(-1), grad.reshape(-1, d))
+        return gw, None
+
+
+class FastEmbedding(nn.Embedding):
+    """``nn.Embedding`` with the same parameters and values and a faster CPU backward."""
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return _LookupIndexAdd.apply(self.weight, x)
+
+
+class Trunk(nn.Module):
+    """Observation -> hidden features, shared by the policy and the value head."""
+
+    def __init__(self, spec, cfg: PPOConfig):
+        super().__init__()
+        self.encoder = ObsEncoder(spec, cfg.embed_dim)
+        self.net = nn.Sequential(nn.Linear(self.encoder.out_dim, cfg.hidden), nn.Tanh())
+
+    def forward(self, *obs: torch.Tensor) -> torch.Tensor:
+        return self.net(self.encoder(*obs))
 
 
 class PolicyNet(nn.Module):
@@ -105,10 +138,6 @@ class PolicyNet(nn.Module):
     def __init__(self, spec, n_actions: int, cfg: PPOConfig, skill_tokens: np.ndarray | None,
                  vocab_size: int = 0, text_key: str = "goal_tokens"):
         super().__init__()
-        self.encoder = ObsEncoder(spec, cfg.embed_dim)
-        self.trunk = nn.Sequential(nn.Linear(self.encoder.out_dim, cfg.hidden), nn.Tanh())
-        self.text_key = text_key
-        self.keys = sorted(spec)
         if skill_tokens is None:  # plain head: one output unit per skill
             self.words = None
             self.head = nn.Sequential(nn.Linear(cfg.hidden, cfg.hidden), nn.Tanh(),
@@ -116,7 +145,7 @@ class PolicyNet(nn.Module):
         else:
             d = cfg.word_dim
             self.register_buffer("skill_tokens", torch.as_tensor(skill_tokens, dtype=torch.long))
-            self.words = nn.Embedding(vocab_size, d)
+            self.words = FastEmbedding(vocab_size, d)
             n_match = skill_tokens.shape[1] * spec[text_key][0][0]
             # The first layer of the per-skill MLP on [h, skill words, matches] is split into its
             # three blocks, so the state and skill parts are computed once, not once per pair.
@@ -128,12 +157,10 @@ class PolicyNet(nn.Module):
             self.head[-1].weight.mul_(0.01)
             self.head[-1].bias.zero_()
 
-    def forward(self, *inputs: torch.Tensor) -> torch.Tensor:
-        *obs, prior_bias = inputs
-        h = self.trunk(self.encoder(*obs))  # [B, H]
+    def forward(self, h: torch.Tensor, text: torch.Tensor, prior_bias: torch.Tensor) -> torch.Tensor:
         if self.words is None:
             return self.head(h) + prior_bias
-        goal = self.words(obs[self.keys.index(self.text_key)].long())  # [B, L, d]
+        goal = self.words(text.long())  # [B, L, d]
         skills = self.words(self.skill_tokens)  # [A, T, d]
         match = torch.einsum("atd,bld->batl", skills, goal) / skills.shape[-1] ** 0.5
         pre = (self.head_state(h).unsqueeze(-2) + self.head_skill(skills.flatten(1))
@@ -141,37 +168,38 @@ class PolicyNet(nn.Module):
         return self.head(pre).squeeze(-1) + prior_bias
 
 
-class ValueNet(nn.Module):
-    def __init__(self, spec, cfg: PPOConfig):
-        super().__init__()
-        self.encoder = ObsEncoder(spec, cfg.embed_dim)
-        self.head = _mlp(self.encoder.out_dim, cfg.hidden, 1)
-
-    def forward(self, *obs: torch.Tensor) -> torch.Tensor:
-        return self.head(self.encoder(*obs))
-
-
 class PPOLearner:
-    """The high-level PPO learner: ``act`` for collection, ``update`` on a [T, N] batch."""
+    """The high-level PPO learner: ``act`` for collection, ``update`` on a [T, N] batch.
+
+    The observation trunk is shared by actor and critic and computed once per minibatch: its
+    output ``hidden`` is written into the minibatch before ``ClipPPOLoss`` runs the two heads,
+    so both losses train it and the encoder's forward and backward are not paid twice.
+    """
 
     def __init__(self, obs_spec: dict, n_actions: int, cfg: PPOConfig,
-                 skill_tokens: np.ndarray | None = None, vocab_size: int = 0):
+                 skill_tokens: np.ndarray | None = None, vocab_size: int = 0,
+                 text_key: str = "goal_tokens"):
         self.cfg, self.n_actions = cfg, n_actions
         self.obs_keys = sorted(obs_spec)
-        net = PolicyNet(obs_spec, n_actions, cfg, skill_tokens if cfg.skill_head else None, vocab_size)
-        policy = TensorDictModule(net,
-                                  in_keys=[*self.obs_keys, "prior_bias"], out_keys=["logits"])
+        self.common = TensorDictModule(Trunk(obs_spec, cfg), in_keys=self.obs_keys,
+                                       out_keys=["hidden"])
+        net = PolicyNet(obs_spec, n_actions, cfg, skill_tokens if cfg.skill_head else None,
+                        vocab_size, text_key)
+        policy = TensorDictModule(net, in_keys=["hidden", text_key, "prior_bias"],
+                                  out_keys=["logits"])
         self.actor = ProbabilisticActor(
             policy, in_keys=["logits"], distribution_class=torch.distributions.Categorical,
             return_log_prob=True, log_prob_key="action_log_prob",
         )
-        self.critic = ValueOperator(ValueNet(obs_spec, cfg), in_keys=self.obs_keys)
+        value_head = nn.Sequential(nn.Linear(cfg.hidden, cfg.hidden), nn.Tanh(), nn.Linear(cfg.hidden, 1))
+        self.critic = ValueOperator(value_head, in_keys=["hidden"])
         self.loss = ClipPPOLoss(
             self.actor, self.critic, clip_epsilon=cfg.clip_epsilon, entropy_coeff=cfg.entropy_coeff,
             critic_coeff=cfg.critic_coeff, loss_critic_type="l2", normalize_advantage=True,
         )
         self.loss.set_keys(sample_log_prob="action_log_prob")
-        self.optim = torch.optim.Adam(self.loss.parameters(), lr=cfg.lr, eps=1e-5)
+        self.params = [*self.common.parameters(), *self.loss.parameters()]
+        self.optim = torch.optim.Adam(self.params, lr=cfg.lr, eps=1e-5)
 
     # -- collection --------------------------------------------------------------------
     def obs_td(self, obs: list[dict[str, np.ndarray]]) -> TensorDict:
@@ -183,18 +211,30 @@ class PPOLearner:
     @torch.no_grad()
     def act(self, td: TensorDict, greedy: bool = False) -> TensorDict:
         """Fills ``action``, ``action_log_prob`` and ``state_value``; needs ``prior_bias``."""
+        self.common(td)
+        logits = self.actor.module[0](td)["logits"]
         if greedy:
-            self.actor.module[0](td)
-            td["action"] = td["logits"].argmax(-1)
-        else:
-            with set_interaction_type(InteractionType.RANDOM):  # sample, not the mode
-                self.actor(td)
+            td["action"] = logits.argmax(-1)
+        else:  # what the ProbabilisticActor samples, without its per-call overhead
+            dist = torch.distributions.Categorical(logits=logits)
+            td["action"] = dist.sample()
+            td["action_log_prob"] = dist.log_prob(td["action"])
         self.critic(td)
+        del td["hidden"]  # recomputed with the current parameters at update time
         return td
 
     @torch.no_grad()
+    def logits(self, td: TensorDict) -> torch.Tensor:
+        """pi(s) + prior_bias for a batch of observations (``prior_bias`` must be set)."""
+        return self.actor.module[0](self.common(td.clone()))["logits"]
+
+    @torch.no_grad()
     def value(self, td: TensorDict) -> torch.Tensor:
-        return self.critic(td.select(*self.obs_keys).clone())["state_value"]
+        return self.critic(self.common(td.select(*self.obs_keys).clone()))["state_value"]
+
+    def loss_td(self, mb: TensorDict) -> TensorDict:
+        """The PPO loss terms on a flat minibatch (the shared trunk runs once, here)."""
+        return self.loss(self.common(mb))
 
     # -- learning ----------------------------------------------------------------------
     @torch.no_grad()
@@ -224,11 +264,11 @@ class PPOLearner:
             perm = torch.randperm(n, generator=generator)
             for start in range(0, n, self.cfg.minibatch_size):
                 mb = flat[perm[start : start + self.cfg.minibatch_size]].clone()
-                out = self.loss(mb)
+                out = self.loss_td(mb)
                 loss = out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]
                 self.optim.zero_grad()
                 loss.backward()
-                torch.nn.utils.clip_grad_norm_(self.loss.parameters(), self.cfg.max_grad_norm)
+                torch.nn.utils.clip_grad_norm_(self.params, self.cfg.max_grad_norm)
                 self.optim.step()
                 for k in ("loss_objective", "loss_critic", "entropy", "clip_fraction", "kl_approx"):
                     if k in out.keys():
@@ -236,10 +276,11 @@ class PPOLearner:
         return {k: float(np.mean(v)) for k, v in stats.items()}
 
     def state_dict(self) -> dict:
-        return {"actor": self.actor.state_dict(), "critic": self.critic.state_dict(),
-                "optim": self.optim.state_dict()}
+        return {"common": self.common.state_dict(), "actor": self.actor.state_dict(),
+                "critic": self.critic.state_dict(), "optim": self.optim.state_dict()}
 
     def load_state_dict(self, state: dict) -> None:
+        self.common.load_state_dict(state["common"])
         self.actor.load_state_dict(state["actor"])
         self.critic.load_state_dict(state["critic"])
         if "optim" in state:

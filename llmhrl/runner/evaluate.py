@@ -21,8 +21,7 @@ def evaluate(env, learner, episodes: int, greedy: bool = True, seed: int = 0) ->
             if greedy:
                 learner.act(td, greedy=True)
             else:
-                with torch.no_grad():
-                    logits = learner.actor.module[0](td)["logits"]
+                logits = learner.logits(td)
                 td["action"] = torch.multinomial(torch.softmax(logits, -1), 1, generator=gen)[:, 0]
             obs, r, term, trunc, info = env.step(int(td["action"][0]))
             total += r

@@ -12,8 +12,6 @@ its precondition does not hold (hands full, no matching key, door already open);
 
 from __future__ import annotations
 
-from collections import deque
-
 from minigrid.core.constants import COLOR_NAMES, DIR_TO_VEC
 
 from llmhrl.skills.base import Skill, SkillLibrary, SkillStatus
@@ -21,49 +19,116 @@ from llmhrl.skills.base import Skill, SkillLibrary, SkillStatus
 LEFT, RIGHT, FORWARD, PICKUP, DROP, TOGGLE, DONE = range(7)
 
 
-def plan_to_face(env, targets: set[tuple[int, int]]) -> list[int] | None:
-    """Shortest primitive action list that leaves the agent facing one of ``targets``.
+class _Reach:
+    """Breadth-first search tree over states ``cell * 4 + direction`` from one agent pose.
 
-    Breadth-first search over states ``(cell * 4 + direction)`` with flat parent arrays.
+    ``first[c]`` is the BFS rank of the first state that faces cell ``c``, so the shortest plan
+    to face any of a set of cells is read off in O(len(cells)). Turns are expanded before
+    moving forward, as a plain early-exit BFS would, so the plans are the same.
     """
+
+    __slots__ = ("start", "parent", "action", "order", "first")
+
+    def __init__(self, cells, w: int, start: int, free: bytes):
+        step = (1, w, -1, -w)  # DIR_TO_VEC as flat cell offsets: right, down, left, up
+        n = len(cells) * 4
+        parent = [-1] * n
+        action = bytearray(n)
+        parent[start] = start
+        first = [-1] * len(cells)
+        queue = [start]
+        for rank, state in enumerate(queue):  # the list grows while read: a FIFO without deque
+            cell, d = state >> 2, state & 3
+            ahead = cell + step[d]
+            if first[ahead] < 0:
+                first[ahead] = rank
+            base = cell << 2
+            left, right = base | ((d - 1) & 3), base | ((d + 1) & 3)
+            if parent[left] < 0:
+                parent[left], action[left] = state, LEFT
+                queue.append(left)
+            if parent[right] < 0:
+                parent[right], action[right] = state, RIGHT
+                queue.append(right)
+            if free[ahead]:
+                fwd = (ahead << 2) | d
+                if parent[fwd] < 0:
+                    parent[fwd], action[fwd] = state, FORWARD
+                    queue.append(fwd)
+        self.start, self.parent, self.action, self.order, self.first = start, parent, action, queue, first
+
+    def plan(self, goal_cells) -> list[int] | None:
+        ranks = [self.first[c] for c in goal_cells if self.first[c] >= 0]
+        if not ranks:
+            return None
+        state = self.order[min(ranks)]
+        actions = []
+        while state != self.start:
+            actions.append(self.action[state])
+            state = self.parent[state]
+        return actions[::-1]
+
+
+def _grid_cache(env) -> dict:
+    """Per-grid planner state kept on the env: the non-wall cells (walls never change within an
+    episode), an object index and the last search tree. A new grid rebuilds it."""
+    grid = env.grid
+    cache = env.__dict__.get("_llmhrl_plan")
+    if cache is None or cache["grid"] is not grid:
+        open_cells = [i for i, c in enumerate(grid.grid) if c is None or c.type != "wall"]
+        cache = env._llmhrl_plan = {"grid": grid, "open": open_cells, "key": None, "reach": None,
+                                    "index_key": None, "index": None}
+    return cache
+
+
+def _grid_key(env, cache) -> tuple:
+    """Identifies the cells' contents: the env's ``grid_version`` where it keeps one, otherwise
+    the passability and identity of every non-wall cell."""
+    version = getattr(env, "grid_version", None)
+    if version is not None:
+        return (version, id(env.carrying))
+    cells = env.grid.grid
+    return tuple((cells[i], cells[i] is None or cells[i].can_overlap()) for i in cache["open"])
+
+
+def _reach(env) -> _Reach:
+    """The search tree for the env's current pose and cells, cached: skills that fail without
+    moving the agent (the common case under a random policy) reuse it instead of searching."""
+    grid = env.grid
+    cells = grid.grid
+    cache = _grid_cache(env)
+    w = grid.width
+    start = (int(env.agent_pos[1]) * w + int(env.agent_pos[0])) * 4 + int(env.agent_dir)
+    key = (start, _grid_key(env, cache))
+    if cache["key"] != key:
+        free = bytearray(len(cells))
+        for i in cache["open"]:
+            c = cells[i]
+            free[i] = c is None or c.can_overlap()
+        cache["key"], cache["reach"] = key, _Reach(cells, w, start, free)
+    return cache["reach"]
+
+
+def plan_to_face(env, targets: set[tuple[int, int]]) -> list[int] | None:
+    """Shortest primitive action list that leaves the agent facing one of ``targets``."""
     if not targets:
         return None
-    cells = env.grid.grid
     w = env.grid.width
-    free = [c is None or c.can_overlap() for c in cells]
-    goal = [False] * len(cells)
-    for x, y in targets:
-        goal[y * w + x] = True
-    step = [1, w, -1, -w]  # DIR_TO_VEC as flat cell offsets: right, down, left, up
-    start = (int(env.agent_pos[1]) * w + int(env.agent_pos[0])) * 4 + int(env.agent_dir)
-    parent = {start: (-1, -1)}
-    queue = deque([start])
-    while queue:
-        state = queue.popleft()
-        cell, d = divmod(state, 4)
-        ahead = cell + step[d]
-        if goal[ahead]:
-            actions = []
-            while state != start:
-                state, a = parent[state]
-                actions.append(a)
-            return actions[::-1]
-        for nxt, a in ((cell * 4 + (d - 1) % 4, LEFT), (cell * 4 + (d + 1) % 4, RIGHT),
-                       (ahead * 4 + d if free[ahead] else -1, FORWARD)):
-            if nxt >= 0 and nxt not in parent:
-                parent[nxt] = (state, a)
-                queue.append(nxt)
-    return None
+    return _reach(env).plan([y * w + x for x, y in targets])
 
 
 def find(env, obj_type: str, color: str, where=None) -> set[tuple[int, int]]:
     """Positions of the objects of this type and color (optionally filtered by ``where``)."""
-    w = env.grid.width
-    return {
-        (i % w, i // w)
-        for i, c in enumerate(env.grid.grid)
-        if c is not None and c.color == color and c.type == obj_type and (where is None or where(c))
-    }
+    cache = _grid_cache(env)
+    key = _grid_key(env, cache)
+    if cache["index_key"] != key:
+        w, cells, index = env.grid.width, env.grid.grid, {}
+        for i in cache["open"]:
+            c = cells[i]
+            if c is not None:
+                index.setdefault((c.type, c.color), []).append((i % w, i // w, c))
+        cache["index_key"], cache["index"] = key, index
+    return {(x, y) for x, y, c in cache["index"].get((obj_type, color), ()) if where is None or where(c)}
 
 
 class PlannerSkill(Skill):

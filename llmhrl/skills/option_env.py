@@ -65,11 +65,15 @@ class OptionEnv:
     def vocab_size(self) -> int:
         return len(self.unwrapped.vocab)
 
-    def observation_spec(self) -> dict[str, tuple[tuple[int, ...], int]]:
-        """key -> (shape, number of categories) of the integer observation arrays."""
+    def observation_spec(self) -> dict[str, tuple[tuple[int, ...], int | tuple[int, ...]]]:
+        """key -> (shape, number of categories) of the integer observation arrays; a grid of
+        multi-channel cells (rank >= 3) gives one count per channel."""
         spec = {}
         for key, space in self.env.observation_space.spaces.items():
-            if isinstance(space, gym.spaces.Box):
+            if isinstance(space, gym.spaces.Box) and len(space.shape) >= 3:
+                high = space.high.reshape(-1, space.shape[-1]).max(0)
+                spec[key] = (space.shape, tuple(int(h) + 1 for h in high))
+            elif isinstance(space, gym.spaces.Box):
                 spec[key] = (space.shape, int(space.high.max()) + 1)
             else:
                 spec[key] = (space.shape, int(np.max(space.nvec)))
@@ -82,15 +86,8 @@ class OptionEnv:
             last[-len(self.traj) :] = self.traj
         return {**obs, "last_skills": last}
 
-    def reset(self, seed: int | None = None) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-        obs, info = self.env.reset(seed=seed)
-        self.traj, self.decisions = [], 0
-        self._obs = obs
-        return self._observe(obs), {"goal": self.goal, "l_traj": ""}
-
-    def step(self, action: int):
-        skill = self.library[int(action)]
-        env = self.unwrapped
+    def _run(self, skill, env):
+        """Run ``skill`` to its end; returns (discounted reward, duration, term, trunc, status)."""
         skill.begin(env)
         reward, k, discount = 0.0, 0, 1.0
         terminated = truncated = False
@@ -114,6 +111,27 @@ class OptionEnv:
             self._obs, r, terminated, truncated, _ = self.env.step(self.library.noop_action)
             reward += r
             k = 1
+        return reward, k, terminated, truncated, status
+
+    def reset(self, seed: int | None = None) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        obs, info = self.env.reset(seed=seed)
+        self.traj, self.decisions = [], 0
+        self._obs = obs
+        return self._observe(obs), {"goal": self.goal, "l_traj": ""}
+
+    def step(self, action: int):
+        skill = self.library[int(action)]
+        env = self.unwrapped
+        lazy = hasattr(env, "observe")  # the env can skip the observations inside the option
+        if lazy:
+            env.defer_obs = True
+        try:
+            reward, k, terminated, truncated, status = self._run(skill, env)
+        finally:
+            if lazy:
+                env.defer_obs = False
+        if lazy:
+            self._obs = env.observe()
         self.env_steps += k
         self.decisions += 1
         if status is SkillStatus.SUCCESS:

@@ -29,6 +29,7 @@ GOAL_VOCAB: tuple[str, ...] = (
     "goto", "unlock", "drop",  # skill verbs, so skill descriptions share the goal's words
 )
 GOAL_TOKENS = 24
+IMAGE_HIGH = np.array([max(OBJECT_TO_IDX.values()), max(COLOR_TO_IDX.values()), 3], dtype=np.uint8)
 _WORD = re.compile(r"[a-z]+")
 
 
@@ -78,7 +79,9 @@ class TaskEnv(MiniGridEnv):
         )
         self.observation_space = spaces.Dict(
             {
-                "image": spaces.Box(0, 255, (GRID_SIZE, GRID_SIZE, 3), dtype=np.uint8),
+                # per channel: object type, color, state (door state or agent direction)
+                "image": spaces.Box(0, np.broadcast_to(IMAGE_HIGH, (GRID_SIZE, GRID_SIZE, 3)),
+                                    (GRID_SIZE, GRID_SIZE, 3), dtype=np.uint8),
                 "carrying": spaces.MultiDiscrete([len(OBJECT_TO_IDX), len(COLOR_TO_IDX)]),
                 "goal_tokens": spaces.MultiDiscrete([len(GOAL_VOCAB)] * GOAL_TOKENS),
             }
@@ -120,12 +123,19 @@ class TaskEnv(MiniGridEnv):
     # -- gymnasium API -----------------------------------------------------------------
     def reset(self, *, seed=None, options=None):
         self.success = False
+        self.grid_version += 1
         obs, info = super().reset(seed=seed, options=options)
         self.mission = self.goal_text
         info["goal"] = self.goal_text
         return self.gen_obs(), info
 
+    # Incremented whenever a cell may change (reset, pick up, drop, toggle): planners key their
+    # caches on it instead of re-reading the grid.
+    grid_version = 0
+
     def step(self, action):
+        if action in (self.actions.pickup, self.actions.drop, self.actions.toggle):
+            self.grid_version += 1
         obs, reward, terminated, truncated, info = super().step(action)
         if not self.success:
             fx, fy = self.front_pos
@@ -155,7 +165,22 @@ class TaskEnv(MiniGridEnv):
                 img[x, y] = c.encode()
         return img
 
+    # A caller that steps several times and reads only the last observation (the option env
+    # running a skill) sets ``defer_obs`` and calls ``observe()`` at the end; steps then return
+    # ``None`` for the observation instead of encoding a grid that nobody reads.
+    defer_obs = False
+
+    def observe(self) -> dict[str, np.ndarray]:
+        """The current observation, whether or not ``defer_obs`` is set."""
+        defer, self.defer_obs = self.defer_obs, False
+        try:
+            return self.gen_obs()
+        finally:
+            self.defer_obs = defer
+
     def gen_obs(self):
+        if self.defer_obs:
+            return None
         image = self._encode_grid()
         carried = self.carrying
         x, y = self.agent_pos
