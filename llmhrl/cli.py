@@ -19,9 +19,9 @@ CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 def config_groups() -> dict[str, list[str]]:
     """group -> options, read from conf/ (the same files Hydra composes)."""
     return {
-        d.name: sorted(p.stem for p in d.glob("*.yaml"))
+        d.name: sorted(p.stem for p in d.glob("[!_]*.yaml"))
         for d in sorted(CONF_DIR.iterdir())
-        if d.is_dir() and not d.name.startswith((".", "_")) and any(d.glob("*.yaml"))
+        if d.is_dir() and not d.name.startswith((".", "_")) and any(d.glob("[!_]*.yaml"))
     }
 
 
@@ -93,17 +93,111 @@ def summary(
                    f"| {r['steps_to_90']} | {r['train_env_steps']} | {wall} |")
 
 
-@app.command("prior-accuracy")
-def prior_accuracy(
-    task: str = typer.Option("unlock_reach", help="task name"),
-    prior: str = typer.Option("minilm", help="prior provider: minilm or simulated"),
-    seeds: int = typer.Option(50, help="oracle episodes to score"),
-    error_rate: float = typer.Option(0.1, help="simulated prior's error rate"),
-) -> None:
-    """Score a prior against the task's oracle along oracle trajectories."""
-    from llmhrl.runner.prior_accuracy import measure
+prior_app = typer.Typer(help="Language-model priors: warm the cache, export/import answers, "
+                        "inspect a prior. Arguments are Hydra overrides, as for train "
+                        "(e.g. task=unlock_reach prior=local prior.model=NAME).",
+                        no_args_is_help=True)
+app.add_typer(prior_app, name="prior")
+_OVERRIDES = typer.Argument(None, help="Hydra overrides: task=... prior=... prior.<field>=...")
 
-    typer.echo(json.dumps(measure(task, prior, seeds, {"error_rate": error_rate}), indent=2))
+
+def _cfg(overrides):
+    from llmhrl.runner.build import ConfigError
+    from llmhrl.runner.prior_tools import compose_cfg
+
+    cfg = compose_cfg(overrides or [])
+    if cfg.prior.name == "none":
+        raise typer.BadParameter("choose a prior, e.g. prior=local prior.model=NAME")
+    return cfg, ConfigError
+
+
+@prior_app.command("warm")
+def prior_warm(
+    overrides: list[str] = _OVERRIDES,
+    dry_run: bool = typer.Option(False, "--dry-run", help="print the plan and stop"),
+    scope: str = typer.Option("all", help="trajectories over all skills, or 'relevant' ones"),
+    max_goals: int = typer.Option(0, help="only the first N goals of the task (0: all)"),
+) -> None:
+    """Ask every (goal, trajectory) the task can produce once, filling the shared cache.
+    Prints the number of requests, tokens and dollars first."""
+    from llmhrl.runner import prior_tools
+
+    cfg, ConfigError = _cfg(overrides)
+    try:
+        info = prior_tools.plan(cfg, scope, max_goals or None)
+    except (ConfigError, ValueError) as e:
+        raise typer.BadParameter(str(e)) from None
+    provider = info.pop("provider")
+    cost = "unknown (no price for this model)" if info["cost_usd_est"] is None else f"${info['cost_usd_est']:.2f}"
+    cached = "not counted" if info["already_cached"] is None else info["already_cached"]
+    typer.echo(f"{info['prior']} ({info['mode']}, scope={scope}): {info['contexts']} (goal, trajectory) "
+               f"contexts, {info['requests']} requests, already cached: {cached}; to send: "
+               f"{info['to_send']} requests, ~{info['prompt_tokens_est']} prompt + "
+               f"~{info['completion_tokens_est']} completion tokens, estimated cost {cost}")
+    if provider.cache is not None:
+        typer.echo(f"cache: {provider.cache.directory}")
+    if dry_run:
+        return
+    try:
+        result = prior_tools.warm(cfg, scope, max_goals or None)
+    except ConfigError as e:
+        raise typer.BadParameter(str(e)) from None
+    typer.echo(json.dumps(result, indent=2))
+
+
+@prior_app.command("export")
+def prior_export(
+    file: Path = typer.Argument(..., help="JSONL file to write"),
+    overrides: list[str] = _OVERRIDES,
+) -> None:
+    """Write every cached answer to a JSONL file that prior=replay prior.file=FILE reads."""
+    from llmhrl.priors.cache import ResponseCache, default_dir
+
+    cfg, _ = _cfg(overrides)
+    cache = ResponseCache(default_dir(cfg.prior.get("cache_dir")), cfg.prior.get("cache_size_gb", 2))
+    n = cache.export(file)
+    typer.echo(f"exported {n} answers from {cache.directory} to {file}")
+
+
+@prior_app.command("import")
+def prior_import(
+    file: Path = typer.Argument(..., help="JSONL file written by `llmhrl prior export`"),
+    overrides: list[str] = _OVERRIDES,
+) -> None:
+    """Add the answers of an exported file to the shared cache."""
+    from llmhrl.priors.cache import ResponseCache, default_dir
+
+    cfg, _ = _cfg(overrides)
+    cache = ResponseCache(default_dir(cfg.prior.get("cache_dir")), cfg.prior.get("cache_size_gb", 2))
+    n = cache.import_(file)
+    typer.echo(f"imported {n} new answers into {cache.directory} ({len(cache)} in all)")
+
+
+@prior_app.command("inspect")
+def prior_inspect(
+    overrides: list[str] = _OVERRIDES,
+    episodes: int = typer.Option(20, help="oracle episodes to score"),
+    show: bool = typer.Option(True, help="print the prior table of the first episode"),
+) -> None:
+    """The prior's answers along oracle trajectories: top-1 accuracy of its choice, and the
+    precision and recall of its "Yes" against the right next skill."""
+    from llmhrl.runner import prior_tools
+
+    cfg, ConfigError = _cfg(overrides)
+    try:
+        result = prior_tools.inspect(cfg, episodes)
+    except ConfigError as e:
+        raise typer.BadParameter(str(e)) from None
+    table = result.pop("table")
+    if show:
+        typer.echo("| so far | right next skill | F(right) | answered Yes |")
+        typer.echo("|---|---|---|---|")
+        for r in table:
+            typer.echo(f"| {r['so_far'] or '-'} | {r['oracle']} | {r['F_oracle']:.2f} | "
+                       f"{', '.join(r['yes']) or '-'} |")
+        if table:
+            typer.echo(f"goal: {table[0]['goal']}")
+    typer.echo(json.dumps(result, indent=2))
 
 
 @app.command()

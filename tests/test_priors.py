@@ -57,7 +57,7 @@ def test_memo_counts_hits():
     q = PriorQuery("g", "", SKILLS, oracle=SKILLS[0])
     p.answer(q)
     p.answer(q)
-    assert (p.stats.queries, p.stats.live_calls, p.stats.cache_hits) == (2, 1, 1)
+    assert (p.stats.queries, p.stats.live_calls, p.stats.memo_hits) == (2, 1, 1)
     assert p.stats.questions == 2 * len(SKILLS)
 
 

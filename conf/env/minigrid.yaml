@@ -2,3 +2,21 @@
 name: minigrid
 skill_budget: 64      # primitive steps a skill may take before it reports "budget"
 max_decisions: 24     # high-level decisions per episode before truncation
+
+# The LLM prompt of this environment (paper Appendix "MiniGrid Prompts"). {skills} is filled
+# with the first few skill descriptions of the library.
+prompt:
+  preamble: >-
+    You are a 2D maze-solving agent with access to a variety of low-level skills such as
+    {skills}... Answer each question with one word: Yes or No.
+  listed_skills: 5
+  examples:
+    - {goal: "open the locked green door and go to the blue box", traj: "", skill: "pick:red:ball", answer: "No"}
+    - {goal: "open the locked green door and go to the blue box", traj: "", skill: "goto:blue:box", answer: "No"}
+    - {goal: "open the locked green door and go to the blue box", traj: "", skill: "pick:green:key", answer: "Yes"}
+    - {goal: "open the locked green door and go to the blue box", traj: "pick:green:key", skill: "unlock:green:door", answer: "Yes"}
+    - {goal: "open the locked green door and go to the blue box", traj: "pick:green:key, unlock:green:door", skill: "goto:red:box", answer: "No"}
+    - {goal: "open the locked green door and go to the blue box", traj: "pick:green:key, unlock:green:door", skill: "goto:blue:box", answer: "Yes"}
+  batched_instruction: >-
+    Answer each of the {n} questions below with one line "<number>. Yes" or "<number>. No",
+    in order, and nothing else.

@@ -4,6 +4,7 @@ Every task is a registered gymnasium environment that exposes, on its unwrapped 
 
 - ``goal_text``: the language goal ``l_goal_inst`` of the current episode;
 - ``success``: whether the task has been completed;
+- ``goal_texts()`` (a classmethod): every goal text the task can produce;
 - ``oracle_subtask()``: the skill description a perfect planner would issue now (used by the
   simulated prior and, later, the oracle baseline; never by a learner).
 

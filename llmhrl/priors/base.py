@@ -30,12 +30,25 @@ class PriorQuery:
 
 @dataclass
 class PriorStats:
-    """Counters reported in every run's metrics."""
+    """Counters reported in every run's metrics (as ``prior_<field>``)."""
 
     queries: int = 0  # decisions asked about
     questions: int = 0  # yes/no questions (one per skill per decision)
-    cache_hits: int = 0  # decisions answered from memory
-    live_calls: int = 0  # decisions that ran the model
+    memo_hits: int = 0  # decisions answered from this run's memory
+    calls: int = 0  # model requests the other decisions needed
+    cache_hits: int = 0  # requests answered by the disk cache or a replay file
+    live_calls: int = 0  # requests that ran the model / reached the server
+    prompt_tokens: int = 0
+    completion_tokens: int = 0
+    cost_usd: float = 0.0
+    retries: int = 0  # requests re-sent after a timeout, 429, 5xx or refused connection
+    unparsed: int = 0  # answers that were neither yes nor no (mapped to prior.unparsed_value)
+    soft_missing: int = 0  # soft mode without log-probabilities (parsed answer used)
+    batched_fallbacks: int = 0  # batched replies that did not parse (asked per skill)
+    skipped: int = 0  # decisions trained without the prior after it failed (on_failure=skip)
+
+    def as_metrics(self) -> dict:
+        return {f"prior_{k}": v for k, v in self.__dict__.items()}
 
 
 def p_cs(F: np.ndarray | torch.Tensor) -> torch.Tensor:
@@ -53,6 +66,7 @@ class PriorProvider:
     name = "prior"
     is_language_model = True
     needs_oracle = False
+    counts_requests = False  # True where the provider counts its own model requests
 
     def __init__(self) -> None:
         self.stats = PriorStats()
@@ -65,13 +79,15 @@ class PriorProvider:
         key = (query.goal, query.traj, query.skills, query.oracle if self.needs_oracle else None)
         F = self._memo.get(key)
         if F is None:
-            self.stats.live_calls += 1
+            if not self.counts_requests:  # one model evaluation per decision
+                self.stats.calls += 1
+                self.stats.live_calls += 1
             F = np.asarray(self._answer(query), dtype=np.float32)
             if F.shape != (len(query.skills),):
                 raise RuntimeError(f"{self.name} returned {F.shape} answers for {len(query.skills)} skills")
             self._memo[key] = F
         else:
-            self.stats.cache_hits += 1
+            self.stats.memo_hits += 1
         return F
 
     def answer_many(self, queries: Sequence[PriorQuery]) -> np.ndarray:

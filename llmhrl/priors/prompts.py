@@ -1,16 +1,74 @@
-"""The paper's question format (Appendix "Prompt Design").
+"""The paper's prompts (Appendix "Prompt Design" and "MiniGrid Prompts").
 
-::
+A prompt is a preamble that names the agent and its skills, a few worked examples, then the
+question::
 
     Goal: <l_goal_inst>
     So far: <l_traj>
     Question: Should I <l_skill>?
     Answer:
+
+The preamble and the examples are configuration (``prompt:`` in ``conf/env/<env>.yaml``), one
+set per environment. The batched form asks about every skill of one decision at once and wants
+one ``<n>. Yes`` / ``<n>. No`` line per skill.
 """
 
-TEMPLATE_VERSION = "paper-v1"
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+# Part of every cache key: change it whenever the rendered text of a prompt changes.
+TEMPLATE_VERSION = "paper-v2"
 
 
 def question(goal: str, traj: str, skill: str) -> str:
     """One yes/no question in the appendix's format."""
     return f"Goal: {goal}\nSo far: {traj}\nQuestion: Should I {skill}?\nAnswer:"
+
+
+@dataclass(frozen=True)
+class Example:
+    goal: str
+    traj: str
+    skill: str
+    answer: str
+
+
+@dataclass(frozen=True)
+class PromptSet:
+    """Preamble + few-shot examples of one environment, rendered into full prompts."""
+
+    preamble: str
+    examples: tuple[Example, ...]
+    batched_instruction: str
+    listed_skills: int = 5  # skills named in the preamble ("such as ..."), as in the appendix
+
+    @classmethod
+    def from_config(cls, cfg: Mapping) -> PromptSet:
+        missing = [k for k in ("preamble", "examples", "batched_instruction") if k not in cfg]
+        if missing:
+            raise ValueError(f"the env's prompt config lacks {missing}; see conf/env/minigrid.yaml")
+        examples = tuple(Example(str(e["goal"]), str(e.get("traj") or ""), str(e["skill"]),
+                                 str(e["answer"])) for e in cfg["examples"])
+        return cls(str(cfg["preamble"]), examples, str(cfg["batched_instruction"]),
+                   int(cfg.get("listed_skills", 5)))
+
+    def header(self, skills: Sequence[str]) -> str:
+        listed = ", ".join(f'"{s}"' for s in skills[: self.listed_skills])
+        return self.preamble.strip().format(skills=listed)
+
+    def render(self, goal: str, traj: str, skill: str, skills: Sequence[str]) -> str:
+        """The full per-skill prompt: preamble, examples, then the question."""
+        shots = [question(e.goal, e.traj, e.skill) + f" {e.answer}" for e in self.examples]
+        return "\n\n".join([self.header(skills), *shots, question(goal, traj, skill)])
+
+    def render_batched(self, goal: str, traj: str, skills: Sequence[str]) -> str:
+        """One prompt asking about every skill of the decision."""
+        shots = [question(e.goal, e.traj, e.skill) + f" {e.answer}" for e in self.examples]
+        listing = "\n".join(f"{i + 1}. Should I {s}?" for i, s in enumerate(skills))
+        return "\n\n".join([
+            self.header(skills), *shots,
+            self.batched_instruction.strip().format(n=len(skills)),
+            f"Goal: {goal}\nSo far: {traj}\nQuestions:\n{listing}\nAnswers:",
+        ])

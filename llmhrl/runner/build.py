@@ -6,7 +6,7 @@ import os
 from dataclasses import fields
 
 import torch
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from llmhrl.envs import TASKS, make_task
 from llmhrl.learners.ppo import PPOConfig, PPOLearner
@@ -38,6 +38,8 @@ def check(cfg: DictConfig) -> None:
         raise ConfigError(f"train.env_steps must be positive, got {cfg.train.env_steps}")
     if cfg.method.use_prior and cfg.prior.name == "none":
         raise ConfigError(f"method={cfg.method.name} needs a prior; pass e.g. prior=minilm or prior=simulated")
+    if cfg.method.use_prior and cfg.prior.get("preflight", False):
+        check_prior_access(cfg)  # a missing key fails here, before anything is built
 
 
 def option_env(cfg: DictConfig) -> OptionEnv:
@@ -46,7 +48,11 @@ def option_env(cfg: DictConfig) -> OptionEnv:
                      max_decisions=max_decisions)
 
 
-def prior_provider(cfg: DictConfig) -> PriorProvider:
+LLM_PRIORS = ("openai", "litellm", "local", "replay")
+PRIORS = ("minilm", "simulated", "hf", *LLM_PRIORS)
+
+
+def prior_provider(cfg: DictConfig, preflight: bool | None = None) -> PriorProvider:
     name = cfg.prior.name
     if name == "minilm":
         from llmhrl.priors.minilm import MiniLMPrior
@@ -58,7 +64,103 @@ def prior_provider(cfg: DictConfig) -> PriorProvider:
         from llmhrl.priors.simulated import SimulatedPrior
 
         return SimulatedPrior(error_rate=cfg.prior.error_rate, seed=cfg.prior.seed)
-    raise ConfigError(f"unknown prior {name!r}; choose prior=minilm or prior=simulated")
+    if name == "hf":
+        from llmhrl.priors.hf import HFPrior
+
+        return HFPrior(cfg.prior.path, _prompts(cfg), soft=cfg.prior.soft,
+                       batch_size=cfg.prior.batch_size, max_length=cfg.prior.max_length)
+    if name in LLM_PRIORS:
+        return llm_prior(cfg, cfg.prior.preflight if preflight is None else preflight)
+    raise ConfigError(f"unknown prior {name!r}; choose one of {', '.join(PRIORS)}")
+
+
+def _prompts(cfg: DictConfig):
+    from llmhrl.priors.prompts import PromptSet
+
+    if "prompt" not in cfg.env:
+        raise ConfigError(f"env={cfg.env.name} has no prompt: add a prompt: section to conf/env/{cfg.env.name}.yaml")
+    return PromptSet.from_config(cfg.env.prompt)
+
+
+def _litellm_model(cfg: DictConfig) -> str:
+    model = str(cfg.prior.model)
+    if cfg.prior.name in ("openai", "local") and "/" not in model:
+        return f"openai/{model}"  # OpenAI protocol; for local servers with prior.api_base
+    return model
+
+
+def check_prior_access(cfg: DictConfig) -> None:
+    """Fail before training when a language-model prior cannot be reached: a missing API key
+    names the variable to set; an unreachable local server names the address."""
+    p = cfg.prior
+    if p.name not in ("openai", "litellm", "local"):
+        return
+    if OmegaConf.is_missing(p, "model"):
+        raise ConfigError(f"prior={p.name} needs a model: add prior.model=NAME")
+    if p.api_key_env:
+        if not os.environ.get(p.api_key_env):
+            raise ConfigError(
+                f"prior={p.name} needs an API key: export {p.api_key_env}=... (keys are read from "
+                f"the environment only), or use prior=local / prior=replay / prior=minilm")
+    elif p.name == "litellm":
+        from llmhrl.priors.llm import _litellm
+
+        env = _litellm().validate_environment(model=str(p.model))
+        if not env.get("keys_in_environment", True):
+            raise ConfigError(f"prior=litellm model {p.model} needs {', '.join(env['missing_keys'])} "
+                              f"in the environment")
+    if p.name == "local":
+        import urllib.error
+        import urllib.request
+
+        url = str(p.api_base).rstrip("/") + "/models"
+        try:
+            urllib.request.urlopen(url, timeout=min(10.0, float(p.timeout))).close()
+        except urllib.error.HTTPError:
+            pass  # the server answers (some servers have no /models): good enough
+        except (urllib.error.URLError, OSError) as e:
+            raise ConfigError(
+                f"prior=local cannot reach {p.api_base} ({getattr(e, 'reason', e)}): start the "
+                f"server or fix prior.api_base; prior.preflight=false skips this check "
+                f"(e.g. when the cache already holds every answer)") from None
+
+
+def llm_prior(cfg: DictConfig, preflight: bool = True):
+    from llmhrl.priors.cache import CacheError, ResponseCache, default_dir, read_records
+    from llmhrl.priors.llm import LiteLLMClient, LLMPrior, ReplayClient
+
+    p = cfg.prior
+    common = dict(mode=p.mode, soft=p.soft, unparsed_value=p.unparsed_value, on_failure=p.on_failure,
+                  max_tokens=p.max_tokens, batched_max_tokens=p.batched_max_tokens,
+                  temperature=p.temperature, concurrency=p.concurrency)
+    try:
+        if p.name == "replay":
+            if p.file:
+                records, source = list(read_records(p.file)), str(p.file)
+            else:
+                directory = default_dir(p.cache_dir)
+                records, source = list(ResponseCache(directory, p.cache_size_gb).records()), str(directory)
+            if p.model:
+                records = [r for r in records if r["identity"].get("model") == p.model]
+            ids = sorted({(r["identity"]["provider"], r["identity"]["model"]) for r in records})
+            if not ids:
+                raise ConfigError(f"prior=replay: {source} holds no recorded answers"
+                                  + (f" for model {p.model}" if p.model else ""))
+            if len(ids) > 1:
+                raise ConfigError(f"prior=replay: {source} mixes {ids}; pick one with prior.model=NAME")
+            provider, model = ids[0]
+            return LLMPrior(f"replay({provider}:{model})", {"provider": provider, "model": model},
+                            ReplayClient(records, source), _prompts(cfg), cache=None, **common)
+        if preflight:
+            check_prior_access(cfg)
+        client = LiteLLMClient(_litellm_model(cfg), api_base=p.api_base, api_key_env=p.api_key_env,
+                               dummy_key="no-key" if p.name == "local" else None, timeout=p.timeout,
+                               retries=p.retries, backoff=p.backoff, max_backoff=p.max_backoff)
+        cache = ResponseCache(default_dir(p.cache_dir), p.cache_size_gb) if p.cache else None
+    except (CacheError, FileNotFoundError) as e:
+        raise ConfigError(str(e)) from None
+    return LLMPrior(f"{p.name}({p.model})", {"provider": p.name, "model": str(p.model)}, client,
+                    _prompts(cfg), cache=cache, **common)
 
 
 def prior_fn(provider: PriorProvider, skills: list[str]):

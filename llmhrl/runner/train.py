@@ -21,6 +21,7 @@ from tqdm import tqdm
 
 from llmhrl.learners.rollout import Collector
 from llmhrl.learners.schedules import lambda_at
+from llmhrl.priors.llm import PriorUnavailable
 from llmhrl.runner import build
 from llmhrl.runner.evaluate import evaluate
 from llmhrl.runner.loggers import make_logger
@@ -80,6 +81,37 @@ def train(cfg: DictConfig, out: Path) -> dict:
                disable=not cfg.train.progress, dynamic_ncols=True,
                desc=f"{cfg.task.name}/{cfg.method.name}/s{cfg.seed}")
     t_start = time.perf_counter()
+    try:
+        _loop(cfg, collector, learner, provider, prior_fn, gen, budget, logger, bar, metrics_path,
+              ckpt_path, [iteration, hl_steps, episodes])
+    except PriorUnavailable as e:
+        bar.close()
+        last = torch.load(ckpt_path, weights_only=False)["iteration"] if ckpt_path.exists() else None
+        where = (f"its last checkpoint (iteration {last}) is intact in {ckpt_path}" if last
+                 else "no checkpoint had been written yet")
+        raise PriorUnavailable(f"{e}\nThe run stopped: the prior could not answer; {where}. Fix the "
+                               f"cause and rerun the same command to resume (prior.on_failure=skip "
+                               f"trains on without the prior instead).") from None
+    bar.close()
+
+    result = evaluate(build.option_env(cfg), learner, cfg.eval.episodes, cfg.eval.greedy, cfg.seed)
+    result.update({
+        "task": cfg.task.name, "method": cfg.method.name, "seed": int(cfg.seed),
+        "train_env_steps": collector.env_steps, "train_prior": prior_name,
+        "train_prior_is_language_model": provider.is_language_model if provider else None,
+        "train_wall_s": time.perf_counter() - t_start,
+    })
+    (out / "eval.json").write_text(json.dumps(result, indent=2))
+    logger.log({f"eval/{k}": v for k, v in result.items() if isinstance(v, (int, float))})
+    logger.finish()
+    return result
+
+
+def _loop(cfg, collector, learner, provider, prior_fn, gen, budget, logger, bar, metrics_path,
+          ckpt_path, counters) -> None:
+    """Collect, update, log and checkpoint until the budget of primitive steps is spent."""
+    iteration, hl_steps, episodes = counters
+    prior_name = provider.name if provider else None
     while collector.env_steps < budget:
         t0 = time.perf_counter()
         steps0 = collector.env_steps
@@ -102,9 +134,7 @@ def train(cfg: DictConfig, out: Path) -> dict:
             "train_return": float(np.mean([e["return"] for e in done_eps])) if done_eps else None,
             "lambda": lam,
             "prior": prior_name,
-            "prior_queries": provider.stats.queries if provider else 0,
-            "prior_questions": provider.stats.questions if provider else 0,
-            "prior_cache_hits": provider.stats.cache_hits if provider else 0,
+            **(provider.stats.as_metrics() if provider else {"prior_queries": 0}),
             "steps_per_s": (collector.env_steps - steps0) / dt,
             **losses,
         }
@@ -116,19 +146,6 @@ def train(cfg: DictConfig, out: Path) -> dict:
                         lam=f"{lam:.2f}")
         if iteration % cfg.train.checkpoint_every == 0 or collector.env_steps >= budget:
             save_checkpoint(ckpt_path, learner, collector, gen, iteration, hl_steps, episodes, provider)
-    bar.close()
-
-    result = evaluate(build.option_env(cfg), learner, cfg.eval.episodes, cfg.eval.greedy, cfg.seed)
-    result.update({
-        "task": cfg.task.name, "method": cfg.method.name, "seed": int(cfg.seed),
-        "train_env_steps": collector.env_steps, "train_prior": prior_name,
-        "train_prior_is_language_model": provider.is_language_model if provider else None,
-        "train_wall_s": time.perf_counter() - t_start,
-    })
-    (out / "eval.json").write_text(json.dumps(result, indent=2))
-    logger.log({f"eval/{k}": v for k, v in result.items() if isinstance(v, (int, float))})
-    logger.finish()
-    return result
 
 
 def save_checkpoint(path, learner, collector, gen, iteration, hl_steps, episodes, provider):

@@ -98,6 +98,11 @@ class TaskEnv(MiniGridEnv):
         return tokenize_goal(text, length)
 
     # -- what subclasses provide -------------------------------------------------------
+    @classmethod
+    def goal_texts(cls) -> list[str]:  # pragma: no cover - abstract
+        """Every goal text the task can produce (``llmhrl prior warm`` asks about each)."""
+        raise NotImplementedError
+
     def oracle_subtask(self) -> str:  # pragma: no cover - abstract
         """The skill description a perfect planner would run next."""
         raise NotImplementedError

@@ -90,6 +90,21 @@ class KeyCorridorV0Env(TaskEnv):
             self.goal_text += ", avoid the " + " and ".join(avoid) + " doors"
         self.mission = self.goal_text
 
+    @classmethod
+    def goal_texts(cls) -> list[str]:
+        """Every goal text an episode can have (layouts aside), in a fixed order."""
+        out = []
+        for key in COLOR_NAMES:
+            for color in COLOR_NAMES:
+                for kind in ("ball", "box"):
+                    base = f"pick up a {key} key, then open the {key} door and go to the {color} {kind}"
+                    if not cls.n_defective:
+                        out.append(base)
+                        continue
+                    others = [c for c in COLOR_NAMES if c != key]
+                    out += [f"{base}, avoid the {a} and {b} doors" for a in others for b in others if a != b]
+        return out
+
     def oracle_subtask(self) -> str:
         color = self.door.color
         if not self.door.is_locked:

@@ -59,6 +59,12 @@ class UnlockReachEnv(TaskEnv):
         self.goal_text = f"open the locked {door_color} door and go to the {goal_color} {goal_type}"
         self.mission = self.goal_text
 
+    @classmethod
+    def goal_texts(cls) -> list[str]:
+        """Every goal text an episode can have (layouts aside), in a fixed order."""
+        return [f"open the locked {door} door and go to the {color} {kind}"
+                for door in COLOR_NAMES for color in COLOR_NAMES for kind in ("ball", "box")]
+
     def oracle_subtask(self) -> str:
         color = self.door.color
         if self.door.is_locked:

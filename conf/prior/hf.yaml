@@ -1,0 +1,7 @@
+# A causal language model in a local directory, through transformers: P(Yes) against P(No)
+# from the next-token logits, in batches. prior.path=/path/to/model (no download at run time).
+name: hf
+path: ???
+soft: false              # F = P(yes) / (P(yes) + P(no)); else F = 1 if P(yes) > P(no)
+batch_size: 16
+max_length: 2048         # prompts are truncated from the left beyond this many tokens

@@ -1,0 +1,136 @@
+"""A disk cache of LLM responses, shared by every run and every process on a machine.
+
+Backed by ``diskcache`` (SQLite in WAL mode): several processes may read and write at once
+without losing entries, a process killed mid-write leaves the database consistent (each write
+is one transaction), and the size is bounded (least recently stored entries go first).
+
+An entry is one request: its key hashes everything that changes an answer (provider, model,
+decoding parameters, prompt template version and the full prompt); its value keeps the prompt,
+that identity and the response (text, first-token log-probabilities, token counts, cost), so
+the cache can be exported to a JSONL file that the ``replay`` prior reads.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import os
+import sqlite3
+from collections.abc import Iterator
+from pathlib import Path
+
+import diskcache
+
+ENV_VAR = "LLMHRL_CACHE_DIR"
+
+
+def default_dir(configured: str | None = None) -> Path:
+    """``LLMHRL_CACHE_DIR``, else ``prior.cache_dir``, else the user's cache directory."""
+    if os.environ.get(ENV_VAR):
+        return Path(os.environ[ENV_VAR]).expanduser()
+    if configured:
+        return Path(configured).expanduser()
+    import platformdirs
+
+    return Path(platformdirs.user_cache_dir("llmhrl")) / "prior"
+
+
+def request_key(identity: dict, prompt: str) -> str:
+    """The cache key of one request: identity (provider, model, params, template) + prompt."""
+    blob = json.dumps({"identity": identity, "prompt": prompt}, sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()
+
+
+class CacheError(RuntimeError):
+    """The cache directory cannot be used; the message says how to recover."""
+
+
+class ResponseCache:
+    """diskcache-backed store of request records, one per key."""
+
+    def __init__(self, directory: str | Path, size_limit_gb: float = 2.0):
+        self.directory = Path(directory)
+        try:
+            self.directory.mkdir(parents=True, exist_ok=True)
+            self._cache = diskcache.Cache(str(self.directory), size_limit=int(size_limit_gb * 2**30),
+                                          timeout=60)
+            len(self._cache)  # reads the database: a corrupt file fails here, not mid-run
+        except (sqlite3.DatabaseError, OSError) as e:
+            raise CacheError(
+                f"the prior cache at {self.directory} is unreadable ({e}). Move it away (or set "
+                f"{ENV_VAR} / prior.cache_dir to a fresh directory) and rerun; answers exported "
+                f"with `llmhrl prior export` can be re-imported with `llmhrl prior import`."
+            ) from e
+
+    def get(self, key: str) -> dict | None:
+        return self._cache.get(key)
+
+    def set(self, key: str, record: dict) -> None:
+        self._cache.set(key, record)
+
+    def __contains__(self, key: str) -> bool:
+        return key in self._cache
+
+    def __len__(self) -> int:
+        return len(self._cache)
+
+    @contextlib.contextmanager
+    def lock(self, key: str, expire: float = 300.0):
+        """Cross-process lock on one key, so concurrent runs send each request once. It expires
+        after ``expire`` seconds, so a killed holder never blocks the others for long."""
+        lock = diskcache.Lock(self._cache, f"lock:{key}", expire=expire)
+        lock.acquire()
+        try:
+            yield
+        finally:
+            lock.release()
+
+    def records(self) -> Iterator[dict]:
+        for key in list(self._cache.iterkeys()):
+            if isinstance(key, str) and key.startswith("lock:"):
+                continue
+            rec = self._cache.get(key)
+            if isinstance(rec, dict) and "prompt" in rec:
+                yield rec
+
+    def export(self, path: str | Path) -> int:
+        """Write every record as one JSON line; returns how many."""
+        n = 0
+        tmp = Path(str(path) + ".tmp")
+        with tmp.open("w") as f:
+            for rec in sorted(self.records(), key=lambda r: r["key"]):
+                f.write(json.dumps(rec, sort_keys=True) + "\n")
+                n += 1
+        tmp.replace(path)
+        return n
+
+    def import_(self, path: str | Path) -> int:
+        """Add the records of an exported file (existing keys are kept); returns how many new."""
+        n = 0
+        for rec in read_records(path):
+            if rec["key"] not in self._cache:
+                self._cache.set(rec["key"], rec)
+                n += 1
+        return n
+
+    def close(self) -> None:
+        self._cache.close()
+
+
+def read_records(path: str | Path) -> Iterator[dict]:
+    """Records of an exported JSONL file; a malformed line fails with its line number."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"replay file {path} does not exist; write one with `llmhrl prior export`")
+    with path.open() as f:
+        for i, line in enumerate(f, 1):
+            if not line.strip():
+                continue
+            try:
+                rec = json.loads(line)
+                rec["key"], rec["prompt"], rec["identity"], rec["response"]
+            except (json.JSONDecodeError, KeyError, TypeError) as e:
+                raise CacheError(f"{path}:{i} is not a prior record ({e}); the file is corrupt or "
+                                 f"not written by `llmhrl prior export`") from e
+            yield rec

@@ -1,0 +1,145 @@
+"""``llmhrl prior ...``: warm the cache, export / import answers, inspect a prior's quality.
+
+Every command takes the same Hydra overrides as ``llmhrl train`` (``task=... prior=...
+prior.model=...``), so it asks exactly the questions training would ask.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+
+import numpy as np
+from hydra import compose, initialize_config_dir
+from omegaconf import DictConfig
+from tqdm import tqdm
+
+from llmhrl.priors.base import PriorQuery
+from llmhrl.runner import build
+from llmhrl.runner.train import CONF_DIR
+
+
+def compose_cfg(overrides: Sequence[str]) -> DictConfig:
+    with initialize_config_dir(CONF_DIR, version_base="1.3"):
+        return compose("config", overrides=list(overrides))
+
+
+# -- warm ------------------------------------------------------------------------------
+def relevant_skills(goal: str, skills: Sequence[str]) -> list[str]:
+    """Skills about an object whose color the goal names, plus skills without an object."""
+    words = set(goal.replace(",", " ").split())
+    return [s for s in skills if len(s.split(":")) < 3 or s.split(":")[1] in words]
+
+
+def contexts(cfg: DictConfig, scope: str = "all", max_goals: int | None = None
+             ) -> tuple[list[str], list[tuple[str, str]]]:
+    """(skills, every (goal, l_traj) pair): each goal of the task with each trajectory of up to
+    two skills, over the whole library (``scope=all``) or over the goal's skills
+    (``scope=relevant``)."""
+    if scope not in ("all", "relevant"):
+        raise ValueError(f"--scope must be all or relevant, got {scope!r}")
+    env = build.option_env(cfg)
+    skills = list(env.library.descriptions)
+    goals = type(env.unwrapped).goal_texts()[: max_goals or None]
+    out = []
+    for goal in goals:
+        pool = skills if scope == "all" else relevant_skills(goal, skills)
+        trajs = ["", *pool, *(f"{a}, {b}" for a in pool for b in pool)]
+        out += [(goal, t) for t in trajs]
+    return skills, out
+
+
+def _requests(provider, skills, goal, traj) -> Iterator[tuple[str, dict]]:
+    if provider.mode == "batched":
+        yield provider.prompts.render_batched(goal, traj, skills), provider.batched_params
+    else:
+        for s in skills:
+            yield provider.prompts.render(goal, traj, s, skills), provider.params
+
+
+def plan(cfg: DictConfig, scope: str = "all", max_goals: int | None = None,
+         count_cached: bool = True) -> dict:
+    """How many requests, tokens and dollars warming would take (nothing is sent)."""
+    from llmhrl.priors.cache import request_key
+
+    provider = build.prior_provider(cfg, preflight=False)
+    if not hasattr(provider, "request"):
+        raise ValueError(f"prior={cfg.prior.name} has no request cache to warm; use a language-model "
+                         f"prior (openai, litellm, local)")
+    skills, ctx = contexts(cfg, scope, max_goals)
+    per_ctx = 1 if provider.mode == "batched" else len(skills)
+    total = len(ctx) * per_ctx
+    sample = list(_requests(provider, skills, *ctx[0]))[0][0]
+    prompt_tokens = int(len(sample) / 4)  # about 4 characters per token
+    completion_tokens = 2 * len(skills) if provider.mode == "batched" else 1
+    cached = None
+    if count_cached and provider.cache is not None and total <= 200_000:
+        cached = sum(request_key(provider._identity(params), prompt) in provider.cache
+                     for g, t in ctx for prompt, params in _requests(provider, skills, g, t))
+    todo = total - (cached or 0)
+    price = None
+    try:
+        from llmhrl.priors.llm import _litellm
+
+        model = build._litellm_model(cfg)
+        p_cost, c_cost = _litellm().cost_per_token(model=model, prompt_tokens=prompt_tokens * todo,
+                                                   completion_tokens=completion_tokens * todo)
+        price = float(p_cost + c_cost)
+    except Exception:
+        price = None
+    return {"prior": provider.name, "mode": provider.mode, "scope": scope,
+            "contexts": len(ctx), "requests": total, "already_cached": cached,
+            "to_send": todo, "prompt_tokens_est": prompt_tokens * todo,
+            "completion_tokens_est": completion_tokens * todo,
+            "cost_usd_est": price, "provider": provider}
+
+
+def warm(cfg: DictConfig, scope: str = "all", max_goals: int | None = None,
+         progress: bool = True) -> dict:
+    """Ask every question of every (goal, l_traj) once; answers land in the shared cache."""
+    provider = build.prior_provider(cfg)
+    skills, ctx = contexts(cfg, scope, max_goals)
+    skills_t = tuple(skills)
+    for goal, traj in tqdm(ctx, desc=f"warm {provider.name}", unit="ctx", disable=not progress):
+        provider.answer(PriorQuery(goal, traj, skills_t))
+    return {"prior": provider.name, "contexts": len(ctx), **provider.stats.as_metrics()}
+
+
+# -- inspect ---------------------------------------------------------------------------
+def inspect(cfg: DictConfig, episodes: int = 20, seed: int = 500_000) -> dict:
+    """Score the prior along oracle trajectories: for each decision, is the right next skill
+    the prior's choice? Returns the metrics and the table of the first episode."""
+    env = build.option_env(cfg)
+    provider = build.prior_provider(cfg)
+    skills = tuple(env.library.descriptions)
+    top1, only, tp, fp, fn, n_yes, rows = [], [], 0, 0, 0, [], []
+    for ep in range(episodes):
+        env.reset(seed=seed + ep)
+        for _ in range(env.max_decisions):
+            oracle = env.unwrapped.oracle_subtask()
+            F = provider.answer(PriorQuery(env.goal, env.l_traj, skills,
+                                           oracle if provider.needs_oracle else None))
+            truth = np.array([s == oracle for s in skills])
+            best = np.flatnonzero(F >= F.max() - 1e-9)
+            top1.append(float(truth[best].sum() / len(best)))  # greedy choice, ties split evenly
+            yes = F > 0.5
+            only.append(bool(yes[truth].any() and yes.sum() == 1))
+            tp += int((yes & truth).sum())
+            fp += int((yes & ~truth).sum())
+            fn += int((~yes & truth).sum())
+            n_yes.append(int(yes.sum()))
+            if ep == 0:
+                rows.append({"goal": env.goal, "so_far": env.l_traj, "oracle": oracle,
+                             "yes": [s for s, y in zip(skills, yes) if y],
+                             "F_oracle": float(F[truth].max())})
+            _, _, term, trunc, _ = env.step(env.library.index[oracle])
+            if term or trunc:
+                break
+    return {
+        "task": cfg.task.name, "prior": provider.name,
+        "is_language_model": provider.is_language_model, "decisions": len(top1),
+        "top1_accuracy": float(np.mean(top1)), "only_oracle_yes": float(np.mean(only)),
+        "yes_precision": tp / (tp + fp) if tp + fp else 0.0,
+        "yes_recall": tp / (tp + fn) if tp + fn else 0.0,
+        "yes_per_decision": float(np.mean(n_yes)),
+        "table": rows, **provider.stats.as_metrics(),
+    }
