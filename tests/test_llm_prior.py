@@ -375,3 +375,12 @@ def test_export_import_round_trip(server, cache_dir, tmp_path):
     f.write_text(f.read_text() + "{not json\n")
     with pytest.raises(Exception, match="a.jsonl:2"):
         ResponseCache(tmp_path / "third").import_(f)
+
+
+def test_cache_is_bounded_in_size(tmp_path):
+    c = ResponseCache(tmp_path / "c", size_limit_gb=200_000 / 2**30)  # about 200 kB
+    blob = "x" * 2000
+    for i in range(1000):  # about 2 MB offered
+        c.set(f"k{i}", {"key": f"k{i}", "prompt": blob, "identity": {}, "response": {}})
+    assert 0 < len(c) < 1000
+    assert c.get("k999") is not None  # the newest entries stay
