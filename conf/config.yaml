@@ -8,6 +8,8 @@ defaults:
   - learner: ppo
   - logger: jsonl
   - _self_
+  - optional experiment: null   # presets in conf/experiment/: llmhrl train -m experiment=fig_minigrid
+  - override hydra/launcher: joblib   # sweeps run one job per local core (hydra.launcher.n_jobs=N)
 
 seed: 0
 

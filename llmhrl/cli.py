@@ -201,6 +201,47 @@ def prior_inspect(
 
 
 @app.command()
+def plot(
+    sweep_dir: Path = typer.Argument(..., help="a sweep directory (or any directory holding runs)"),
+    out: Path = typer.Option(None, help="output directory (default: figures/<sweep dir name>)"),
+    accuracy: bool = typer.Option(True, help="measure each task's prior with `prior inspect` for the titles"),
+    episodes: int = typer.Option(20, help="oracle episodes for the prior's measured accuracy"),
+) -> None:
+    """Success against primitive steps (mean over seeds, 95% bootstrap band; oracle and saycan as
+    lines) and a markdown table per task: final success, IQM with CI, steps to 50% / 90%."""
+    from llmhrl.analysis.figures import make_figures
+
+    out = out or Path("figures") / sweep_dir.name
+
+    def measured(task, runs):
+        if not accuracy:
+            return None
+        import yaml
+
+        from llmhrl.runner.prior_tools import compose_cfg, inspect
+
+        cfgs = [yaml.safe_load((r["dir"] / "config.yaml").read_text()) for r in runs
+                if (r["dir"] / "config.yaml").exists() and r["method"] in ("llmxhrl", "saycan")]
+        if not cfgs:
+            return None
+        prior = cfgs[0]["prior"]
+        overrides = [f"task={task}", f"prior={prior['name']}"] + [
+            f"prior.{k}={v}" for k, v in prior.items()
+            if k != "name" and not isinstance(v, (dict, list)) and v is not None]
+        cache = out / f"prior_accuracy_{task}.json"
+        if cache.exists():
+            return json.loads(cache.read_text())
+        result = inspect(compose_cfg(overrides), episodes)
+        result.pop("table")
+        out.mkdir(parents=True, exist_ok=True)
+        cache.write_text(json.dumps(result, indent=2))
+        return result
+
+    for p in make_figures(sweep_dir, out, measured):
+        typer.echo(str(p))
+
+
+@app.command()
 def bench(
     task: str = typer.Option("unlock_reach", help="task name"),
     steps: int = typer.Option(20000, help="primitive steps per measurement"),

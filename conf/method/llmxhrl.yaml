@@ -1,6 +1,9 @@
 # LLMxHRL (paper Sec. 3.2): a ~ Categorical(pi(s) + lambda * p_CS), lambda annealed to 0.
 name: llmxhrl
 use_prior: true
+learns: true          # trains a high-level policy (oracle and saycan do not)
+policy: learned
+shaping_reward: 0.0
 lambda_schedule:
   kind: linear        # linear | cosine | exponential | constant
   start: 1.0

@@ -2,6 +2,9 @@
 # the prior group is ignored, though its name still appears in the run directory).
 name: vanilla
 use_prior: false
+learns: true
+policy: learned
+shaping_reward: 0.0
 lambda_schedule:
   kind: constant
   start: 0.0

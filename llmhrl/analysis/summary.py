@@ -7,7 +7,9 @@ from pathlib import Path
 
 
 def read_metrics(run_dir: Path) -> list[dict]:
-    return [json.loads(line) for line in (Path(run_dir) / "metrics.jsonl").read_text().splitlines()]
+    """metrics.jsonl of a run ([] for the baselines that do not learn)."""
+    path = Path(run_dir) / "metrics.jsonl"
+    return [json.loads(line) for line in path.read_text().splitlines()] if path.exists() else []
 
 
 def steps_to_success(rows: list[dict], threshold: float = 0.9, window: int = 3) -> int | None:
@@ -26,11 +28,14 @@ def summarize(run_dir: Path) -> dict:
     ev = json.loads((run_dir / "eval.json").read_text()) if (run_dir / "eval.json").exists() else {}
     return {
         "run": str(run_dir), "task": ev.get("task"), "method": ev.get("method"),
-        "seed": ev.get("seed"), "prior": rows[0].get("prior") if rows else None,
+        "seed": ev.get("seed"), "prior": rows[0].get("prior") if rows else ev.get("prior"),
         "eval_success": ev.get("success_rate"), "train_env_steps": rows[-1]["env_steps"] if rows else 0,
         "steps_to_90": steps_to_success(rows, 0.9), "wall_s": ev.get("train_wall_s"),
     }
 
 
 def find_runs(root: Path) -> list[Path]:
-    return sorted(p.parent for p in Path(root).rglob("metrics.jsonl"))
+    """Run directories under ``root``: those with metrics (training) or an eval.json."""
+    root = Path(root)
+    found = {p.parent for p in root.rglob("metrics.jsonl")} | {p.parent for p in root.rglob("eval.json")}
+    return sorted(found)

@@ -36,16 +36,25 @@ def check(cfg: DictConfig) -> None:
         )
     if int(cfg.train.env_steps) <= 0:
         raise ConfigError(f"train.env_steps must be positive, got {cfg.train.env_steps}")
+    if cfg.method.get("policy", "learned") not in ("learned", "oracle", "saycan"):
+        raise ConfigError(f"method.policy must be learned, oracle or saycan, got {cfg.method.policy!r}")
     if cfg.method.use_prior and cfg.prior.name == "none":
         raise ConfigError(f"method={cfg.method.name} needs a prior; pass e.g. prior=minilm or prior=simulated")
     if cfg.method.use_prior and cfg.prior.get("preflight", False):
         check_prior_access(cfg)  # a missing key fails here, before anything is built
 
 
-def option_env(cfg: DictConfig) -> OptionEnv:
+def option_env(cfg: DictConfig, shaped: bool = True) -> OptionEnv:
+    """The option env of the config's task; with the shaped baseline's sub-task rewards during
+    training (``shaped=False`` for evaluation, which scores the task's own reward)."""
     max_decisions = cfg.task.get("max_decisions") or cfg.env.max_decisions  # a task may need more
-    return OptionEnv(make_task(cfg.task.name), skill_library(cfg), gamma=cfg.learner.gamma,
-                     max_decisions=max_decisions)
+    env = make_task(cfg.task.name)
+    bonus = float(cfg.method.get("shaping_reward", 0.0) or 0.0)
+    if shaped and bonus:
+        from llmhrl.envs.shaping import SubtaskShaping
+
+        env = SubtaskShaping(env, bonus)
+    return OptionEnv(env, skill_library(cfg), gamma=cfg.learner.gamma, max_decisions=max_decisions)
 
 
 LLM_PRIORS = ("openai", "litellm", "local", "replay")

@@ -22,8 +22,8 @@ from tqdm import tqdm
 from llmhrl.learners.rollout import Collector
 from llmhrl.learners.schedules import lambda_at
 from llmhrl.priors.llm import PriorUnavailable
-from llmhrl.runner import build
-from llmhrl.runner.evaluate import evaluate
+from llmhrl.runner import build, resolvers  # noqa: F401  (config resolvers)
+from llmhrl.runner.evaluate import evaluate, evaluate_fixed
 from llmhrl.runner.loggers import make_logger
 
 CONF_DIR = str(Path(__file__).resolve().parents[2] / "conf")
@@ -45,6 +45,8 @@ def train(cfg: DictConfig, out: Path) -> dict:
     (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     build.set_threads(cfg.train.torch_threads)
     torch.manual_seed(cfg.seed)
+    if not cfg.method.get("learns", True):
+        return run_fixed(cfg, out)
 
     envs = [build.option_env(cfg) for _ in range(cfg.learner.num_envs)]
     skills = envs[0].library.descriptions
@@ -94,7 +96,7 @@ def train(cfg: DictConfig, out: Path) -> dict:
                                f"trains on without the prior instead).") from None
     bar.close()
 
-    result = evaluate(build.option_env(cfg), learner, cfg.eval.episodes, cfg.eval.greedy, cfg.seed)
+    result = evaluate(build.option_env(cfg, shaped=False), learner, cfg.eval.episodes, cfg.eval.greedy, cfg.seed)
     result.update({
         "task": cfg.task.name, "method": cfg.method.name, "seed": int(cfg.seed),
         "train_env_steps": collector.env_steps, "train_prior": prior_name,
@@ -104,6 +106,20 @@ def train(cfg: DictConfig, out: Path) -> dict:
     (out / "eval.json").write_text(json.dumps(result, indent=2))
     logger.log({f"eval/{k}": v for k, v in result.items() if isinstance(v, (int, float))})
     logger.finish()
+    return result
+
+
+def run_fixed(cfg: DictConfig, out: Path) -> dict:
+    """A baseline that does not learn (oracle, saycan): evaluated only, as the paper's lines."""
+    t0 = time.perf_counter()
+    provider = build.prior_provider(cfg) if cfg.method.use_prior else None
+    result = evaluate_fixed(build.option_env(cfg, shaped=False), cfg.method.policy, cfg.eval.episodes,
+                            cfg.seed, provider)
+    result.update({"task": cfg.task.name, "method": cfg.method.name, "seed": int(cfg.seed),
+                   "train_env_steps": 0, "train_prior": provider.name if provider else None,
+                   "train_prior_is_language_model": provider.is_language_model if provider else None,
+                   "train_wall_s": time.perf_counter() - t0})
+    (out / "eval.json").write_text(json.dumps(result, indent=2))
     return result
 
 

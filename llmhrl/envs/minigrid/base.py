@@ -103,6 +103,11 @@ class TaskEnv(MiniGridEnv):
         """Every goal text the task can produce (``llmhrl prior warm`` asks about each)."""
         raise NotImplementedError
 
+    def subtasks_done(self) -> int:  # pragma: no cover - abstract
+        """How many sub-tasks of the task's plan are completed in the current state (the shaped
+        baseline rewards each the first time it is reached)."""
+        raise NotImplementedError
+
     def oracle_subtask(self) -> str:  # pragma: no cover - abstract
         """The skill description a perfect planner would run next."""
         raise NotImplementedError

@@ -17,6 +17,8 @@ Sees the full grid, what it carries and the goal text; rewarded 1 on facing the 
 
 from __future__ import annotations
 
+import re
+
 from minigrid.core.constants import COLOR_NAMES
 from minigrid.core.grid import Grid
 from minigrid.core.world_object import Ball, Box
@@ -113,9 +115,37 @@ class KeyCorridorV0Env(TaskEnv):
             if self._carrying_is("key", color) and not getattr(self.carrying, "defective", False):
                 return f"unlock:{color}:door"
             return "drop"
-        if not self.good_room_door.is_open:
-            return f"open:{self.good_room_door.color}:door"
+        door = self._key_room_door()
+        if not door.is_open:
+            return f"open:{door.color}:door"
         return f"pick:{color}:key"
+
+    def subtasks_done(self) -> int:
+        """Sub-tasks of the plan completed now, for the shaped baseline: (v1: the key room's door
+        opened,) the working key held, the locked door unlocked."""
+        key_held = self._carrying_is("key", self.door.color) and not getattr(self.carrying, "defective", False)
+        stages = [key_held or not self.door.is_locked, not self.door.is_locked]
+        if self.n_defective:
+            stages.insert(0, self.good_room_door.is_open or stages[0])
+        return sum(stages)
+
+    def avoided_colors(self) -> list[str]:
+        """The door colors the goal text says to avoid ("..., avoid the yellow and grey doors")."""
+        m = re.search(r"avoid the (.+) doors?$", self.goal_text)
+        return re.split(r", | and ", m.group(1)) if m else []
+
+    def _key_room_door(self):
+        """The door of a room that holds a key of the locked door's color and is not named in the
+        goal's avoid list: what an oracle reads from the goal text and the (fully observed) grid."""
+        avoid = set(self.avoided_colors())
+        for (col, row), door in self.doors.items():
+            if door is self.door or door.color in avoid:
+                continue
+            (x0, y0), (w, h) = self._room(col, row)
+            if any(isinstance(c, CheckedKey) and c.color == self.door.color
+                   for x in range(x0, x0 + w) for y in range(y0, y0 + h) for c in [self.grid.get(x, y)]):
+                return door
+        return self.good_room_door  # the key was carried out of its room: any open door does
 
 
 class KeyCorridorV1Env(KeyCorridorV0Env):

@@ -65,6 +65,11 @@ class UnlockReachEnv(TaskEnv):
         return [f"open the locked {door} door and go to the {color} {kind}"
                 for door in COLOR_NAMES for color in COLOR_NAMES for kind in ("ball", "box")]
 
+    def subtasks_done(self) -> int:
+        """Sub-tasks of the plan completed now, for the shaped baseline: key held, door unlocked."""
+        unlocked = not self.door.is_locked
+        return int(unlocked or self._carrying_is("key", self.door.color)) + int(unlocked)
+
     def oracle_subtask(self) -> str:
         color = self.door.color
         if self.door.is_locked:

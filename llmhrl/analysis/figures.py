@@ -1,0 +1,240 @@
+"""Figures and tables from a sweep directory (``llmhrl plot <dir>``).
+
+Per task: training success against primitive environment steps, the mean over seeds with a 95%
+bootstrap band, for every method that learns; the methods that do not (oracle, saycan) as
+horizontal lines at their evaluation success, as in the paper. Beside each figure, a markdown
+table: final (evaluation) success, primitive steps to 50% and 90% training success, and the
+interquartile mean (IQM) of the final success across seeds with a 95% bootstrap interval, the
+aggregate that rliable recommends. Every title and table names the prior that produced it.
+"""
+
+from __future__ import annotations
+
+import json
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from llmhrl.analysis.summary import find_runs, steps_to_success
+
+LEARNED_ORDER = ("llmxhrl", "shaped", "vanilla")
+FIXED_ORDER = ("oracle", "saycan")
+COLORS = {"llmxhrl": "tab:blue", "shaped": "tab:green", "vanilla": "tab:orange",
+          "oracle": "black", "saycan": "tab:red"}
+LABELS = {"llmxhrl": "LLMxHRL (ours)", "shaped": "Shaped HRL", "vanilla": "Vanilla HRL",
+          "oracle": "Oracle", "saycan": "SayCan w/o Aff"}
+
+
+def load_runs(root: Path) -> list[dict]:
+    """Every finished run under ``root``: config, eval and (for learners) metrics."""
+    import yaml
+
+    runs = []
+    for d in find_runs(root):
+        if not (d / "eval.json").exists():
+            continue  # still training
+        ev = json.loads((d / "eval.json").read_text())
+        cfg = yaml.safe_load((d / "config.yaml").read_text()) if (d / "config.yaml").exists() else {}
+        rows = []
+        if (d / "metrics.jsonl").exists():
+            rows = [json.loads(x) for x in (d / "metrics.jsonl").read_text().splitlines() if x.strip()]
+        runs.append({"dir": d, "task": ev["task"], "method": ev["method"], "seed": ev["seed"],
+                     "prior": ev.get("train_prior") or ev.get("prior"), "eval": ev, "rows": rows,
+                     "error_rate": (cfg.get("prior") or {}).get("error_rate"),
+                     "budget": (cfg.get("train") or {}).get("env_steps")})
+    return runs
+
+
+def iqm(x: np.ndarray) -> float:
+    """Interquartile mean: the mean of the middle 50% of the values."""
+    x = np.sort(np.asarray(x, dtype=float))
+    n = len(x)
+    lo, hi = int(np.floor(0.25 * n)), int(np.ceil(0.75 * n))
+    return float(x[lo:hi].mean()) if hi > lo else float(x.mean())
+
+
+def bootstrap_ci(x, stat=np.mean, reps: int = 2000, seed: int = 0) -> tuple[float, float]:
+    x = np.asarray(x, dtype=float)
+    if len(x) < 2:
+        return float(stat(x)), float(stat(x))
+    rng = np.random.default_rng(seed)
+    samples = [stat(x[rng.integers(0, len(x), len(x))]) for _ in range(reps)]
+    return float(np.percentile(samples, 2.5)), float(np.percentile(samples, 97.5))
+
+
+def curve(rows: list[dict], grid: np.ndarray, window: int = 3) -> np.ndarray:
+    """Training success (moving average over ``window`` iterations with episodes) on ``grid``."""
+    xs, ys, recent = [], [], []
+    for r in rows:
+        if r.get("train_success") is None:
+            continue
+        recent = (recent + [r["train_success"]])[-window:]
+        xs.append(r["env_steps"])
+        ys.append(float(np.mean(recent)))
+    if not xs:
+        return np.zeros_like(grid, dtype=float)
+    idx = np.searchsorted(np.asarray(xs), grid, side="right") - 1
+    out = np.where(idx >= 0, np.asarray(ys)[np.clip(idx, 0, None)], 0.0)
+    return np.where(grid > xs[-1], ys[-1], out)
+
+
+def band(curves: np.ndarray, reps: int = 1000, seed: int = 0):
+    """Mean over seeds (rows) and its 95% bootstrap band."""
+    mean = curves.mean(0)
+    if len(curves) < 2:
+        return mean, mean, mean
+    rng = np.random.default_rng(seed)
+    boot = np.stack([curves[rng.integers(0, len(curves), len(curves))].mean(0) for _ in range(reps)])
+    return mean, np.percentile(boot, 2.5, axis=0), np.percentile(boot, 97.5, axis=0)
+
+
+def _fmt_steps(values: list) -> str:
+    reached = [v for v in values if v is not None]
+    if not reached:
+        return "never"
+    med = float(np.median(reached))
+    text = f"{med / 1000:.0f}k" if med >= 10_000 else f"{med:.0f}"
+    return text if len(reached) == len(values) else f"{text} ({len(reached)}/{len(values)} seeds)"
+
+
+def task_table(runs: list[dict], prior: str, accuracy: dict | None) -> str:
+    by_method = defaultdict(list)
+    for r in runs:
+        by_method[r["method"]].append(r)
+    lines = [f"Prior: {prior}" + (f" (measured top-1 accuracy {accuracy['top1_accuracy']:.2f}, Yes "
+                                   f"precision {accuracy['yes_precision']:.2f}, recall "
+                                   f"{accuracy['yes_recall']:.2f})" if accuracy else ""), "",
+             "| method | seeds | final success (mean) | IQM [95% CI] | steps to 50% | steps to 90% |",
+             "|---|---|---|---|---|---|"]
+    for m in [*LEARNED_ORDER, *FIXED_ORDER, *sorted(set(by_method) - set(LEARNED_ORDER) - set(FIXED_ORDER))]:
+        rs = by_method.get(m)
+        if not rs:
+            continue
+        final = np.array([r["eval"]["success_rate"] for r in rs])
+        lo, hi = bootstrap_ci(final, iqm)
+        if m in FIXED_ORDER:
+            s50 = s90 = "(no training)"
+        else:
+            s50 = _fmt_steps([steps_to_success(r["rows"], 0.5) for r in rs])
+            s90 = _fmt_steps([steps_to_success(r["rows"], 0.9) for r in rs])
+        lines.append(f"| {LABELS.get(m, m)} | {len(rs)} | {final.mean():.2f} | {iqm(final):.2f} "
+                     f"[{lo:.2f}, {hi:.2f}] | {s50} | {s90} |")
+    return "\n".join(lines) + "\n"
+
+
+def plot_task(runs: list[dict], task: str, prior: str, accuracy: dict | None, out: Path) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    learned = [r for r in runs if r["rows"]]
+    top = max([r["rows"][-1]["env_steps"] for r in learned] + [1])
+    grid = np.linspace(0, top, 200)
+    fig, ax = plt.subplots(figsize=(5.5, 3.8))
+    for m in LEARNED_ORDER:
+        rs = [r for r in learned if r["method"] == m]
+        if not rs:
+            continue
+        mean, lo, hi = band(np.stack([curve(r["rows"], grid) for r in rs]))
+        ax.plot(grid, mean, color=COLORS[m], label=f"{LABELS[m]} ({len(rs)} seeds)")
+        ax.fill_between(grid, lo, hi, color=COLORS[m], alpha=0.2, linewidth=0)
+    for m in FIXED_ORDER:
+        rs = [r for r in runs if r["method"] == m]
+        if rs:
+            ax.axhline(np.mean([r["eval"]["success_rate"] for r in rs]), color=COLORS[m],
+                       linestyle="--", label=LABELS[m])
+    ax.set_xlabel("Environment steps (primitive)")
+    ax.set_ylabel("Success rate")
+    ax.set_ylim(-0.02, 1.02)
+    acc = f", top-1 acc. {accuracy['top1_accuracy']:.2f}" if accuracy else ""
+    ax.set_title(f"{task}\nprior: {prior}{acc}", fontsize=9)
+    ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    paths = [out / f"{task}.png", out / f"{task}.pdf"]
+    for p in paths:
+        fig.savefig(p, dpi=150)
+    plt.close(fig)
+    return paths
+
+
+def prior_quality_plot(runs: list[dict], out: Path) -> list[Path]:
+    """Final success and steps to 90% against the simulated prior's per-question accuracy."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.6))
+    lines = ["| method | prior accuracy (1 - error rate) | seeds | final success | steps to 90% |",
+             "|---|---|---|---|---|"]
+    for m in ("llmxhrl", "saycan"):
+        pts = defaultdict(list)
+        for r in runs:
+            if r["method"] == m and r["error_rate"] is not None:
+                pts[1.0 - float(r["error_rate"])].append(r)
+        if not pts:
+            continue
+        xs = sorted(pts)
+        final = [np.mean([r["eval"]["success_rate"] for r in pts[x]]) for x in xs]
+        a1.plot(xs, final, "o-", color=COLORS[m], label=LABELS[m])
+        if m == "llmxhrl":
+            s90 = [[steps_to_success(r["rows"], 0.9) for r in pts[x]] for x in xs]
+            med = [np.median([v for v in s if v is not None]) if any(v is not None for v in s) else np.nan
+                   for s in s90]
+            a2.plot(xs, med, "o-", color=COLORS[m], label=LABELS[m])
+        for i, x in enumerate(xs):
+            s = "-" if m == "saycan" else _fmt_steps([steps_to_success(r["rows"], 0.9) for r in pts[x]])
+            lines.append(f"| {LABELS[m]} | {x:.2f} | {len(pts[x])} | {final[i]:.2f} | {s} |")
+    van = [r for r in runs if r["method"] == "vanilla"]
+    if van:
+        a1.axhline(np.mean([r["eval"]["success_rate"] for r in van]), color=COLORS["vanilla"],
+                   linestyle="--", label=LABELS["vanilla"])
+        lines.append(f"| {LABELS['vanilla']} | (no prior) | {len(van)} | "
+                     f"{np.mean([r['eval']['success_rate'] for r in van]):.2f} | "
+                     f"{_fmt_steps([steps_to_success(r['rows'], 0.9) for r in van])} |")
+    a1.set_xlabel("simulated prior: per-question accuracy")
+    a1.set_ylabel("final success")
+    a2.set_xlabel("simulated prior: per-question accuracy")
+    a2.set_ylabel("steps to 90% training success")
+    a1.legend(fontsize=7)
+    fig.suptitle("How good must the prior be? (simulated prior, not a language model)", fontsize=9)
+    fig.tight_layout()
+    paths = [out / "prior_quality.png", out / "prior_quality.pdf"]
+    for p in paths:
+        fig.savefig(p, dpi=150)
+    plt.close(fig)
+    (out / "prior_quality.md").write_text("Simulated prior (not a language model)\n\n" + "\n".join(lines) + "\n")
+    return [*paths, out / "prior_quality.md"]
+
+
+def make_figures(root: Path, out: Path, accuracy_fn=None) -> list[Path]:
+    """All figures and tables of a sweep directory into ``out``. ``accuracy_fn(task, runs)``
+    returns the prior's measured accuracy (or None) for the titles and tables."""
+    runs = load_runs(Path(root))
+    if not runs:
+        raise FileNotFoundError(f"no finished runs (eval.json) under {root}")
+    out.mkdir(parents=True, exist_ok=True)
+    if any(r["error_rate"] is not None and r["method"] in ("llmxhrl", "saycan") for r in runs) and \
+            len({r["error_rate"] for r in runs if r["error_rate"] is not None}) > 1:
+        return prior_quality_plot(runs, out)
+    priors = sorted({r["prior"] for r in runs if r["prior"]})
+    written = []
+    for prior in priors or [None]:
+        group = [r for r in runs if r["prior"] in (prior, None)]
+        sub = out / _slug(prior) if len(priors) > 1 else out
+        sub.mkdir(parents=True, exist_ok=True)
+        for task in sorted({r["task"] for r in group}):
+            rs = [r for r in group if r["task"] == task]
+            label = prior or "none"
+            accuracy = accuracy_fn(task, rs) if accuracy_fn and prior else None
+            written += plot_task(rs, task, label, accuracy, sub)
+            table = sub / f"{task}.md"
+            table.write_text(f"## {task}\n\n" + task_table(rs, label, accuracy))
+            written.append(table)
+    return written
+
+
+def _slug(text: str | None) -> str:
+    return "none" if not text else "".join(c if c.isalnum() or c in "._-" else "_" for c in text).strip("_")

@@ -1,0 +1,165 @@
+"""Baselines (shaped, oracle, saycan), experiment presets, launchers, figures and tables."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from llmhrl.analysis.figures import iqm, make_figures
+from llmhrl.cli import CONF_DIR
+from llmhrl.envs import make_task
+from llmhrl.envs.shaping import SubtaskShaping
+from llmhrl.runner import build
+from llmhrl.runner.train import train
+from tests.conftest import TINY, make_cfg, run_cli
+
+EXPERIMENTS = sorted(p.stem for p in (Path(CONF_DIR) / "experiment").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("method", ["llmxhrl", "vanilla", "shaped", "oracle", "saycan"])
+def test_every_method_runs_end_to_end(method, tiny_cfg, tmp_path):
+    result = train(tiny_cfg(f"method={method}", "prior=simulated", "prior.error_rate=0.0",
+                            "eval.episodes=10"), tmp_path)
+    assert (tmp_path / "eval.json").exists() and result["method"] == method
+    if method == "oracle":
+        assert result["success_rate"] == 1.0 and result["prior_queries"] == 0
+    if method == "saycan":  # follows an exact prior, and needs it at deployment
+        assert result["success_rate"] == 1.0 and result["prior_queries"] > 0
+    learns = method in ("llmxhrl", "vanilla", "shaped")
+    assert (tmp_path / "metrics.jsonl").exists() == learns
+
+
+@pytest.mark.parametrize("task", ["unlock_reach", "key_corridor_v0", "key_corridor_v1"])
+def test_oracle_solves_every_task_and_shaping_pays_each_subtask_once(task):
+    cfg = make_cfg(f"task={task}", "method=shaped")
+    env = build.option_env(cfg)
+    n_stages = {"unlock_reach": 2, "key_corridor_v0": 2, "key_corridor_v1": 3}[task]
+    for seed in range(10):
+        env.reset(seed=seed)
+        total, done = 0.0, False
+        while not done:
+            _, r, term, trunc, info = env.step(env.library.index[env.unwrapped.oracle_subtask()])
+            total += r
+            done = term or trunc
+        assert info["success"]
+        assert total > 1.0  # the sub-task rewards came on top of the success reward
+    # by hand, with gamma = 1: picking the key pays the bonus, dropping and re-picking it does not
+    from llmhrl.skills.minigrid import minigrid_skills
+    from llmhrl.skills.option_env import OptionEnv
+
+    oenv = OptionEnv(SubtaskShaping(make_task("unlock_reach"), reward=0.5), minigrid_skills(), gamma=1.0)
+    oenv.reset(seed=0)
+    color = oenv.unwrapped.door.color
+    rewards = [oenv.step(oenv.library.index[d])[1] for d in (f"pick:{color}:key", "drop", f"pick:{color}:key")]
+    assert rewards == [0.5, 0.0, 0.0]
+    assert oenv.step(oenv.library.index[f"unlock:{color}:door"])[1] == 0.5
+    assert n_stages >= 2
+
+
+def test_v1_oracle_reads_avoided_doors_from_the_goal():
+    env = make_task("key_corridor_v1")
+    for seed in range(20):
+        env.reset(seed=seed)
+        u = env.unwrapped
+        avoid = u.avoided_colors()
+        assert len(avoid) == 2 and all(c in u.goal_text for c in avoid)
+        first = u.oracle_subtask()
+        assert first.startswith("open:") and first.split(":")[1] not in avoid
+
+
+@pytest.mark.parametrize("experiment", EXPERIMENTS)
+def test_every_experiment_preset_composes_and_runs_tiny(experiment, tmp_path):
+    r = run_cli("train", "-m", f"experiment={experiment}", *TINY, "train.env_steps=200",
+                "eval.episodes=2", "seed=0", "task=unlock_reach", "method=llmxhrl,oracle",
+                "hydra.launcher.n_jobs=2", f"hydra.sweep.dir={tmp_path}", timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    runs = sorted(p.parent.name for p in tmp_path.rglob("eval.json"))
+    assert len(runs) >= 2, runs
+
+
+def test_finished_sweep_is_skipped_when_rerun(tmp_path):
+    args = ["train", "-m", "experiment=fig_minigrid_fast", *TINY, "train.env_steps=200",
+            "eval.episodes=2", "seed=0", "task=unlock_reach", "method=vanilla,oracle",
+            f"hydra.sweep.dir={tmp_path}"]
+    assert run_cli(*args).returncode == 0
+    stamps = {p: p.stat().st_mtime_ns for p in tmp_path.rglob("eval.json")}
+    assert len(stamps) == 2
+    assert run_cli(*args).returncode == 0
+    assert {p: p.stat().st_mtime_ns for p in tmp_path.rglob("eval.json")} == stamps
+
+
+def test_local_ray_cluster_sweep(tmp_path):
+    pytest.importorskip("hydra_plugins.hydra_ray_launcher")
+    r = subprocess.run(
+        [sys.executable, "-m", "llmhrl.cli", "train", "-m", "hydra/launcher=ray_cluster",
+         "+hydra.launcher.ray.init.num_cpus=2", "seed=0,1", "method=vanilla", *TINY,
+         "train.env_steps=300", "eval.episodes=2", f"hydra.sweep.dir={tmp_path}"],
+        capture_output=True, text=True, timeout=600,
+        env={k: v for k, v in os.environ.items() if k != "RAY_ADDRESS"})  # a local Ray
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert len(list(tmp_path.rglob("eval.json"))) == 2
+
+
+def _synthetic_run(root, task, method, seed, success, curve=None, prior="minilm(all-MiniLM-L6-v2)"):
+    d = root / f"{task}_{method}_seed{seed}"
+    d.mkdir(parents=True)
+    uses_prior = method in ("llmxhrl", "saycan")
+    (d / "eval.json").write_text(json.dumps({
+        "task": task, "method": method, "seed": seed, "success_rate": success,
+        "train_prior": prior if uses_prior else None}))
+    (d / "config.yaml").write_text("prior:\n  name: minilm\ntrain:\n  env_steps: 1000\n")
+    if curve is not None:
+        rows = [{"env_steps": 100 * (i + 1), "train_success": s, "prior": prior if uses_prior else None}
+                for i, s in enumerate(curve)]
+        (d / "metrics.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+
+
+def test_plot_draws_figures_and_tables_from_a_synthetic_sweep(tmp_path):
+    sweep = tmp_path / "sweep"
+    for seed, final in enumerate([0.2, 0.9, 1.0, 1.0]):
+        # llmxhrl: success 1.0 from the 3rd iteration on (3-iteration average reaches 0.9 at 500)
+        _synthetic_run(sweep, "unlock_reach", "llmxhrl", seed, final, [0.0, 0.5, 1.0, 1.0, 1.0, 1.0])
+        _synthetic_run(sweep, "unlock_reach", "vanilla", seed, 0.1, [0.0] * 6)
+    _synthetic_run(sweep, "unlock_reach", "oracle", 0, 1.0)
+    _synthetic_run(sweep, "unlock_reach", "saycan", 0, 0.3)
+    out = tmp_path / "fig"
+    written = make_figures(sweep, out, lambda task, runs: {"top1_accuracy": 0.5, "yes_precision": 0.4,
+                                                             "yes_recall": 0.6})
+    assert (out / "unlock_reach.png").stat().st_size > 1000 and (out / "unlock_reach.pdf").exists()
+    table = (out / "unlock_reach.md").read_text()
+    assert "minilm(all-MiniLM-L6-v2)" in table and "top-1 accuracy 0.50" in table
+    row = next(line for line in table.splitlines() if line.startswith("| LLMxHRL"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[1] == "4" and cells[2] == f"{np.mean([0.2, 0.9, 1.0, 1.0]):.2f}"
+    assert cells[3].startswith(f"{iqm([0.2, 0.9, 1.0, 1.0]):.2f}")  # IQM of 0.2,0.9,1,1 = 0.95
+    assert cells[4] == "300"  # the 3-iteration average (0, .5, 1) reaches 0.5 at step 300
+    assert cells[5] == "500"  # ... and 0.9 at step 500
+    van = next(line for line in table.splitlines() if line.startswith("| Vanilla"))
+    assert van.rstrip().endswith("never | never |")
+    assert any("Oracle" in line and "1.00" in line for line in table.splitlines())
+    assert len(written) == 3
+    assert iqm([0.2, 0.9, 1.0, 1.0]) == pytest.approx(0.95)
+
+
+def test_plot_cli_and_prior_quality_plot(tmp_path):
+    sweep = tmp_path / "pq"
+    for i, err in enumerate([0.0, 0.2]):
+        for m, s in (("llmxhrl", 1.0 - err), ("saycan", 0.9 - err)):
+            d = sweep / f"{m}_{err}"
+            d.mkdir(parents=True)
+            (d / "eval.json").write_text(json.dumps({"task": "unlock_reach", "method": m, "seed": 0,
+                                                     "success_rate": s,
+                                                     "train_prior": f"simulated(error_rate={err})"}))
+            (d / "config.yaml").write_text(f"prior:\n  name: simulated\n  error_rate: {err}\n")
+            if m == "llmxhrl":
+                (d / "metrics.jsonl").write_text("".join(json.dumps({"env_steps": 100 * (k + 1),
+                                                                     "train_success": 1.0}) + "\n"
+                                                         for k in range(4)))
+    r = run_cli("plot", str(sweep), "--out", str(tmp_path / "out"), "--no-accuracy")
+    assert r.returncode == 0, r.stderr
+    md = (tmp_path / "out" / "prior_quality.md").read_text()
+    assert "not a language model" in md and "| LLMxHRL (ours) | 0.80 | 1 | 0.80 | 300 |" in md
