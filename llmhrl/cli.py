@@ -111,6 +111,14 @@ def _cfg(overrides):
     return cfg, ConfigError
 
 
+def _cache(overrides):
+    """The shared response cache that these overrides (prior.cache_dir) point at."""
+    from llmhrl.priors.cache import ResponseCache, default_dir
+
+    cfg, _ = _cfg(overrides)
+    return ResponseCache(default_dir(cfg.prior.get("cache_dir")), cfg.prior.get("cache_size_gb", 2))
+
+
 @prior_app.command("warm")
 def prior_warm(
     overrides: list[str] = _OVERRIDES,
@@ -151,10 +159,7 @@ def prior_export(
     overrides: list[str] = _OVERRIDES,
 ) -> None:
     """Write every cached answer to a JSONL file that prior=replay prior.file=FILE reads."""
-    from llmhrl.priors.cache import ResponseCache, default_dir
-
-    cfg, _ = _cfg(overrides)
-    cache = ResponseCache(default_dir(cfg.prior.get("cache_dir")), cfg.prior.get("cache_size_gb", 2))
+    cache = _cache(overrides)
     n = cache.export(file)
     typer.echo(f"exported {n} answers from {cache.directory} to {file}")
 
@@ -165,10 +170,7 @@ def prior_import(
     overrides: list[str] = _OVERRIDES,
 ) -> None:
     """Add the answers of an exported file to the shared cache."""
-    from llmhrl.priors.cache import ResponseCache, default_dir
-
-    cfg, _ = _cfg(overrides)
-    cache = ResponseCache(default_dir(cfg.prior.get("cache_dir")), cfg.prior.get("cache_size_gb", 2))
+    cache = _cache(overrides)
     n = cache.import_(file)
     typer.echo(f"imported {n} new answers into {cache.directory} ({len(cache)} in all)")
 
@@ -228,7 +230,8 @@ def plot(
         overrides = [f"task={task}", f"prior={prior['name']}"] + [
             f"prior.{k}={v}" for k, v in prior.items()
             if k != "name" and not isinstance(v, (dict, list)) and v is not None]
-        cache = out / f"prior_accuracy_{task}.json"
+        tag = "_".join(str(x) for x in (prior["name"], prior.get("model"), prior.get("error_rate")) if x is not None)
+        cache = out / f"prior_accuracy_{tag}_{task}.json"
         if cache.exists():
             return json.loads(cache.read_text())
         result = inspect(compose_cfg(overrides), episodes)

@@ -12,7 +12,10 @@ from tests.conftest import make_cfg, run_cli
 )
 def test_every_option_composes(group, option):
     cfg = make_cfg(f"{group}={option}")
-    assert cfg[group].name == option
+    if group == "experiment":  # presets are global (sweeps over tasks, methods, seeds)
+        assert cfg.task.name and cfg.method.name
+    else:
+        assert cfg[group].name == option
 
 
 

@@ -1,4 +1,6 @@
-# Weights & Biases, offline by default (sync later with `wandb sync`).
+# Weights & Biases. auto: online when you are logged in (WANDB_API_KEY or `wandb login`),
+# otherwise offline (sync later with `wandb sync`). Sweeps are grouped by sweep directory, and
+# each run is named by its overrides.
 name: wandb
 project: llmhrl
-mode: offline         # offline | online | disabled
+mode: auto            # auto | offline | online | disabled

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
@@ -20,15 +21,47 @@ class WandbLogger:
         import wandb
 
         self.wandb = wandb
-        self.run = wandb.init(project=cfg.logger.project, mode=cfg.logger.mode, dir=str(out),
+        group, name = run_names(cfg)
+        self.run = wandb.init(project=cfg.logger.project, mode=wandb_mode(cfg.logger.mode), dir=str(out),
                               config=OmegaConf.to_container(cfg, resolve=True),
-                              name=f"{cfg.task.name}-{cfg.method.name}-s{cfg.seed}", reinit=True)
+                              group=group, name=name, reinit=True)
 
     def log(self, row: dict) -> None:
         self.run.log({k: v for k, v in row.items() if isinstance(v, (int, float))})
 
     def finish(self) -> None:
         self.run.finish()  # the basic launcher runs every job in one process
+
+
+def wandb_mode(mode: str) -> str:
+    """``auto``: online only when the user is logged in to wandb, else offline."""
+    if mode != "auto":
+        return mode
+    if os.environ.get("WANDB_MODE"):
+        return os.environ["WANDB_MODE"]
+    if os.environ.get("WANDB_API_KEY"):
+        return "online"
+    netrc = Path(os.environ.get("NETRC", Path.home() / ".netrc"))
+    try:
+        return "online" if "api.wandb.ai" in netrc.read_text() else "offline"
+    except OSError:
+        return "offline"
+
+
+def run_names(cfg: DictConfig) -> tuple[str | None, str]:
+    """(group, name) of a run: a sweep's runs are grouped by the sweep directory and named by
+    their overrides (``task=unlock_reach,method=vanilla,seed=1``); a single run has no group."""
+    default = f"{cfg.task.name}-{cfg.method.name}-s{cfg.seed}"
+    try:
+        from hydra.core.hydra_config import HydraConfig
+        from hydra.types import RunMode
+
+        hc = HydraConfig.get()
+    except (ImportError, ValueError):
+        return None, default
+    if hc.mode != RunMode.MULTIRUN:
+        return None, default
+    return Path(hc.sweep.dir).name, hc.job.override_dirname or default
 
 
 def make_logger(cfg: DictConfig, out: Path):
