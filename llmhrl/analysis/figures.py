@@ -63,19 +63,26 @@ def bootstrap_ci(x, stat=np.mean, reps: int = 2000, seed: int = 0) -> tuple[floa
     return float(np.percentile(samples, 2.5)), float(np.percentile(samples, 97.5))
 
 
-def curve(rows: list[dict], grid: np.ndarray, window: int = 3) -> np.ndarray:
-    """Training success (moving average over ``window`` iterations with episodes) on ``grid``."""
+def curve(rows: list[dict], grid: np.ndarray, window: int = 3, min_episodes: int = 10) -> np.ndarray:
+    """Training success on ``grid``: over the last ``window`` iterations that finished
+    episodes, weighted by how many each finished, and only once they hold ``min_episodes``
+    (the first episodes to end are the short, successful ones); NaN before that."""
     xs, ys, recent = [], [], []
+    prev = 0
     for r in rows:
-        if r.get("train_success") is None:
+        n = r.get("episodes", prev + 1) - prev
+        prev = r.get("episodes", prev + 1)
+        if r.get("train_success") is None or n <= 0:
             continue
-        recent = (recent + [r["train_success"]])[-window:]
+        recent = (recent + [(r["train_success"], n)])[-window:]
+        if sum(k for _, k in recent) < min_episodes and not xs:
+            continue
         xs.append(r["env_steps"])
-        ys.append(float(np.mean(recent)))
+        ys.append(sum(s * k for s, k in recent) / sum(k for _, k in recent))
     if not xs:
-        return np.zeros_like(grid, dtype=float)
+        return np.full_like(grid, np.nan, dtype=float)
     idx = np.searchsorted(np.asarray(xs), grid, side="right") - 1
-    out = np.where(idx >= 0, np.asarray(ys)[np.clip(idx, 0, None)], 0.0)
+    out = np.where(idx >= 0, np.asarray(ys)[np.clip(idx, 0, None)], np.nan)
     return np.where(grid > xs[-1], ys[-1], out)
 
 
@@ -148,6 +155,7 @@ def plot_task(runs: list[dict], task: str, prior: str, accuracy: dict | None, ou
     ax.set_xlabel("Environment steps (primitive)")
     ax.set_ylabel("Success rate")
     ax.set_ylim(-0.02, 1.02)
+    ax.set_xlim(0, top * 1.02)
     acc = f", top-1 acc. {accuracy['top1_accuracy']:.2f}" if accuracy else ""
     ax.set_title(f"{task}\nprior: {prior}{acc}", fontsize=9)
     ax.legend(fontsize=7, loc="lower right")
