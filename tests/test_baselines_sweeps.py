@@ -163,3 +163,15 @@ def test_plot_cli_and_prior_quality_plot(tmp_path):
     assert r.returncode == 0, r.stderr
     md = (tmp_path / "out" / "prior_quality.md").read_text()
     assert "not a language model" in md and "| LLMxHRL (ours) | 0.80 | 1 | 0.80 | 300 |" in md
+
+
+def test_jobs_sharing_a_run_directory_run_once(tmp_path):
+    # vanilla builds no prior, so its runs over prior.error_rate share one directory
+    r = run_cli("train", "-m", "experiment=prior_quality", *TINY, "train.env_steps=300",
+                "eval.episodes=2", "seed=0", "method=vanilla", "prior.error_rate=0.0,0.1,0.2",
+                "hydra.launcher.n_jobs=2", f"hydra.sweep.dir={tmp_path}")
+    assert r.returncode == 0, r.stderr[-3000:]
+    runs = list(tmp_path.rglob("eval.json"))
+    assert len(runs) == 1
+    rows = (runs[0].parent / "metrics.jsonl").read_text().splitlines()
+    assert [json.loads(x)["iteration"] for x in rows] == list(range(1, len(rows) + 1))

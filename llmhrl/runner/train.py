@@ -7,6 +7,7 @@ A run whose ``eval.json`` exists is skipped; a run with a checkpoint resumes fro
 
 from __future__ import annotations
 
+import fcntl
 import json
 import pickle
 import time
@@ -37,9 +38,22 @@ def run_dir() -> Path:
 
 
 def train(cfg: DictConfig, out: Path) -> dict:
-    """Train one run into ``out``; returns the evaluation dict."""
+    """Train one run into ``out``; returns the evaluation dict.
+
+    The run directory is locked while a process works in it: two jobs of a sweep that share a
+    directory (a method that builds no prior, swept over prior settings) run one after the
+    other, and the second finds the first's eval.json and skips."""
     build.check(cfg)
     out.mkdir(parents=True, exist_ok=True)
+    with (out / ".lock").open("w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            return _train(cfg, out)
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+
+
+def _train(cfg: DictConfig, out: Path) -> dict:
     if (out / "eval.json").exists() and not cfg.train.force:
         return json.loads((out / "eval.json").read_text())
     (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
