@@ -199,6 +199,10 @@ def prior_quality_plot(runs: list[dict], out: Path) -> list[Path]:
     if van:
         a1.axhline(np.mean([r["eval"]["success_rate"] for r in van]), color=COLORS["vanilla"],
                    linestyle="--", label=LABELS["vanilla"])
+        van90 = [v for v in (steps_to_success(r["rows"], 0.9) for r in van) if v is not None]
+        if van90:
+            a2.axhline(np.median(van90), color=COLORS["vanilla"], linestyle="--", label=LABELS["vanilla"])
+            a2.legend(fontsize=7)
         lines.append(f"| {LABELS['vanilla']} | (no prior) | {len(van)} | "
                      f"{np.mean([r['eval']['success_rate'] for r in van]):.2f} | "
                      f"{_fmt_steps([steps_to_success(r['rows'], 0.9) for r in van])} |")
