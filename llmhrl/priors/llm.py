@@ -6,8 +6,9 @@ the answers and counts everything; the clients differ only in where a response c
 
 - :class:`LiteLLMClient`: ``litellm.completion`` (``openai``, ``litellm`` and ``local`` priors),
   with bounded retries on timeouts, 429, 5xx and refused connections;
-- :class:`ReplayClient`: answers only from recorded records (an exported JSONL file or a cache
-  directory) and fails clearly on a prompt it has not seen.
+- :class:`ReplayClient`: never contacts a server; the ``replay`` prior reads recorded requests
+  (an exported JSONL file or a cache directory) as its cache (:class:`RecordStore`), so a
+  prompt the recording lacks reaches the client, which stops the run with a clear message.
 
 Every request goes through the shared :class:`~llmhrl.priors.cache.ResponseCache` (when enabled)
 under a cross-process lock, so parallel jobs of a sweep send each distinct request once.
@@ -20,6 +21,7 @@ provider returns them (per-skill mode only), and says so when it does not.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import os
 import threading
@@ -133,22 +135,40 @@ def _response_record(litellm, resp) -> dict:
             "cost": cost}
 
 
+class RecordStore:
+    """Recorded requests (an exported JSONL file or a cache directory) as a read-only cache:
+    what the ``replay`` prior answers from."""
+
+    def __init__(self, records: Iterable[dict]):
+        self.by_key = {r["key"]: r for r in records}
+
+    def get(self, key: str) -> dict | None:
+        return self.by_key.get(key)
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.by_key
+
+    def lock(self, key: str):
+        return contextlib.nullcontext()
+
+    def set(self, key: str, record: dict) -> None:  # pragma: no cover - the client never answers
+        raise RuntimeError("a replay records nothing")
+
+
 class ReplayClient:
-    """Answers from recorded requests only: never contacts a server."""
+    """The client of a replay: it never contacts a server, so a request the recording lacks
+    stops the run with a message that says how to record it."""
 
-    def __init__(self, records: Iterable[dict], source: str):
-        self.by_key = {r["key"]: r["response"] for r in records}
+    retried = 0
+
+    def __init__(self, source: str):
         self.source = source
-        self.retried = 0
 
-    def lookup(self, key: str, prompt: str) -> dict:
-        resp = self.by_key.get(key)
-        if resp is None:
-            raise PriorUnavailable(
-                f"replay: {self.source} has no answer for this prompt (mode, soft or template "
-                f"may differ from the recording; fill it with `llmhrl prior warm` on the "
-                f"recording prior and export again):\n{prompt[-400:]}")
-        return resp
+    def complete(self, prompt: str, params: dict) -> dict:
+        raise PriorUnavailable(
+            f"replay: {self.source} has no answer for this prompt (mode, soft or template "
+            f"may differ from the recording; fill it with `llmhrl prior warm` on the "
+            f"recording prior and export again):\n{prompt[-400:]}")
 
 
 class LLMPrior(PriorProvider):
@@ -183,17 +203,21 @@ class LLMPrior(PriorProvider):
     def _identity(self, params: dict) -> dict:
         return {**self.identity, "params": params, "template": TEMPLATE_VERSION}
 
+    def key(self, prompt: str, params: dict) -> str:
+        """The cache key of one request of this provider."""
+        return request_key(self._identity(params), prompt)
+
+    def requests(self, goal: str, traj: str, skills: Sequence[str]) -> list[tuple[str, dict]]:
+        """The (prompt, decoding parameters) requests one decision sends first in this mode."""
+        if self.mode == "batched":
+            return [(self.prompts.render_batched(goal, traj, skills), self.batched_params)]
+        return [(self.prompts.render(goal, traj, s, skills), self.params) for s in skills]
+
     def request(self, prompt: str, params: dict) -> dict:
         """One response, from the cache when it has it, else from the client (then cached)."""
-        identity = self._identity(params)
-        key = request_key(identity, prompt)
+        key = self.key(prompt, params)
         with self._lock:
             self.stats.calls += 1
-        if isinstance(self.client, ReplayClient):
-            resp = self.client.lookup(key, prompt)
-            with self._lock:
-                self.stats.cache_hits += 1
-            return resp
         if self.cache is not None:
             rec = self.cache.get(key)
             if rec is None:
@@ -201,8 +225,8 @@ class LLMPrior(PriorProvider):
                     rec = self.cache.get(key)  # another process may have asked meanwhile
                     if rec is None:
                         resp = self._live(prompt, params)
-                        rec = {"key": key, "identity": identity, "prompt": prompt, "response": resp}
-                        self.cache.set(key, rec)
+                        self.cache.set(key, {"key": key, "identity": self._identity(params),
+                                             "prompt": prompt, "response": resp})
                         return resp
             with self._lock:
                 self.stats.cache_hits += 1
@@ -235,9 +259,8 @@ class LLMPrior(PriorProvider):
                     self.unparsed_value, prompt[-200:])
         return self.unparsed_value
 
-    def _one(self, goal: str, traj: str, skill: str, skills: Sequence[str]) -> float:
-        prompt = self.prompts.render(goal, traj, skill, skills)
-        resp = self.request(prompt, self.params)
+    def _one(self, prompt: str, params: dict) -> float:
+        resp = self.request(prompt, params)
         if self.soft:
             p = soft_yes(resp.get("top_logprobs"))
             if p is not None:
@@ -250,7 +273,8 @@ class LLMPrior(PriorProvider):
         return self._unparsed(prompt, resp["text"]) if yes is None else float(yes)
 
     def _per_skill(self, query: PriorQuery) -> np.ndarray:
-        args = [(query.goal, query.traj, s, query.skills) for s in query.skills]
+        args = [(self.prompts.render(query.goal, query.traj, s, query.skills), self.params)
+                for s in query.skills]
         if self.concurrency == 1:
             return np.array([self._one(*a) for a in args], dtype=np.float32)
         with ThreadPoolExecutor(self.concurrency) as pool:
@@ -258,8 +282,8 @@ class LLMPrior(PriorProvider):
 
     def _answer(self, query: PriorQuery) -> np.ndarray:
         if self.mode == "batched":
-            prompt = self.prompts.render_batched(query.goal, query.traj, query.skills)
-            resp = self.request(prompt, self.batched_params)
+            ((prompt, params),) = self.requests(query.goal, query.traj, query.skills)
+            resp = self.request(prompt, params)
             parsed = parse_batched(resp["text"], len(query.skills))
             if parsed is not None:
                 return np.array(parsed, dtype=np.float32)

@@ -136,7 +136,7 @@ def check_prior_access(cfg: DictConfig) -> None:
 
 def llm_prior(cfg: DictConfig, preflight: bool = True):
     from llmhrl.priors.cache import CacheError, ResponseCache, default_dir, read_records
-    from llmhrl.priors.llm import LiteLLMClient, LLMPrior, ReplayClient
+    from llmhrl.priors.llm import LiteLLMClient, LLMPrior, RecordStore, ReplayClient
 
     p = cfg.prior
     common = dict(mode=p.mode, soft=p.soft, unparsed_value=p.unparsed_value, on_failure=p.on_failure,
@@ -159,7 +159,7 @@ def llm_prior(cfg: DictConfig, preflight: bool = True):
                 raise ConfigError(f"prior=replay: {source} mixes {ids}; pick one with prior.model=NAME")
             provider, model = ids[0]
             return LLMPrior(f"replay({provider}:{model})", {"provider": provider, "model": model},
-                            ReplayClient(records, source), _prompts(cfg), cache=None, **common)
+                            ReplayClient(source), _prompts(cfg), cache=RecordStore(records), **common)
         if preflight:
             check_prior_access(cfg)
         client = LiteLLMClient(_litellm_model(cfg), api_base=p.api_base, api_key_env=p.api_key_env,
@@ -172,17 +172,19 @@ def llm_prior(cfg: DictConfig, preflight: bool = True):
                     _prompts(cfg), cache=cache, **common)
 
 
+def prior_query(provider: PriorProvider, env: OptionEnv, skills: tuple[str, ...]) -> PriorQuery:
+    """The paper's question for every skill at ``env``'s current (goal, l_traj); the task's
+    oracle sub-task is attached only for providers that read it (the simulated prior)."""
+    oracle = env.unwrapped.oracle_subtask() if provider.needs_oracle else None
+    return PriorQuery(env.goal, env.l_traj, skills, oracle)
+
+
 def prior_fn(provider: PriorProvider, skills: list[str]):
-    """envs -> p_CS for each env's current (goal, l_traj): the paper's question for every skill."""
+    """envs -> p_CS for each env's current (goal, l_traj)."""
     skills_t = tuple(skills)
 
     def fn(envs) -> torch.Tensor:
-        queries = [
-            PriorQuery(e.goal, e.l_traj, skills_t,
-                       e.unwrapped.oracle_subtask() if provider.needs_oracle else None)
-            for e in envs
-        ]
-        return p_cs(provider.answer_many(queries))
+        return p_cs(provider.answer_many([prior_query(provider, e, skills_t) for e in envs]))
 
     return fn
 

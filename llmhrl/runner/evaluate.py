@@ -12,7 +12,7 @@ from collections.abc import Callable
 import numpy as np
 import torch
 
-from llmhrl.priors.base import PriorQuery
+from llmhrl.runner import build
 
 EVAL_SEED_BASE = 1_000_000  # evaluation layouts never overlap training layouts
 
@@ -71,9 +71,7 @@ def saycan_policy(provider, seed: int) -> Policy:
     rng = np.random.default_rng(seed)
 
     def policy(obs, env):
-        skills = tuple(env.library.descriptions)
-        oracle = env.unwrapped.oracle_subtask() if provider.needs_oracle else None
-        F = provider.answer(PriorQuery(env.goal, env.l_traj, skills, oracle))
+        F = provider.answer(build.prior_query(provider, env, tuple(env.library.descriptions)))
         best = np.flatnonzero(F >= F.max() - 1e-9)
         return int(rng.choice(best))
 

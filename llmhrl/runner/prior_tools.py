@@ -6,7 +6,7 @@ prior.model=...``), so it asks exactly the questions training would ask.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 
 import numpy as np
 from hydra import compose, initialize_config_dir
@@ -15,6 +15,7 @@ from tqdm import tqdm
 
 from llmhrl.priors.base import PriorQuery
 from llmhrl.runner import build
+from llmhrl.skills.option_env import format_traj
 from llmhrl.runner.train import CONF_DIR
 
 
@@ -43,24 +44,14 @@ def contexts(cfg: DictConfig, scope: str = "all", max_goals: int | None = None
     out = []
     for goal in goals:
         pool = skills if scope == "all" else relevant_skills(goal, skills)
-        trajs = ["", *pool, *(f"{a}, {b}" for a in pool for b in pool)]
+        trajs = [format_traj(t) for t in ((), *((a,) for a in pool), *((a, b) for a in pool for b in pool))]
         out += [(goal, t) for t in trajs]
     return skills, out
-
-
-def _requests(provider, skills, goal, traj) -> Iterator[tuple[str, dict]]:
-    if provider.mode == "batched":
-        yield provider.prompts.render_batched(goal, traj, skills), provider.batched_params
-    else:
-        for s in skills:
-            yield provider.prompts.render(goal, traj, s, skills), provider.params
 
 
 def plan(cfg: DictConfig, scope: str = "all", max_goals: int | None = None,
          count_cached: bool = True) -> dict:
     """How many requests, tokens and dollars warming would take (nothing is sent)."""
-    from llmhrl.priors.cache import request_key
-
     provider = build.prior_provider(cfg, preflight=False)
     if not hasattr(provider, "request"):
         raise ValueError(f"prior={cfg.prior.name} has no request cache to warm; use a language-model "
@@ -68,13 +59,13 @@ def plan(cfg: DictConfig, scope: str = "all", max_goals: int | None = None,
     skills, ctx = contexts(cfg, scope, max_goals)
     per_ctx = 1 if provider.mode == "batched" else len(skills)
     total = len(ctx) * per_ctx
-    sample = list(_requests(provider, skills, *ctx[0]))[0][0]
+    sample = provider.requests(*ctx[0], skills)[0][0]
     prompt_tokens = int(len(sample) / 4)  # about 4 characters per token
     completion_tokens = 2 * len(skills) if provider.mode == "batched" else 1
     cached = None
     if count_cached and provider.cache is not None and total <= 200_000:
-        cached = sum(request_key(provider._identity(params), prompt) in provider.cache
-                     for g, t in ctx for prompt, params in _requests(provider, skills, g, t))
+        cached = sum(provider.key(prompt, params) in provider.cache
+                     for g, t in ctx for prompt, params in provider.requests(g, t, skills))
     todo = total - (cached or 0)
     price = None
     try:
@@ -116,8 +107,7 @@ def inspect(cfg: DictConfig, episodes: int = 20, seed: int = 500_000) -> dict:
         env.reset(seed=seed + ep)
         for _ in range(env.max_decisions):
             oracle = env.unwrapped.oracle_subtask()
-            F = provider.answer(PriorQuery(env.goal, env.l_traj, skills,
-                                           oracle if provider.needs_oracle else None))
+            F = provider.answer(build.prior_query(provider, env, skills))
             truth = np.array([s == oracle for s in skills])
             best = np.flatnonzero(F >= F.max() - 1e-9)
             top1.append(float(truth[best].sum() / len(best)))  # greedy choice, ties split evenly

@@ -21,6 +21,11 @@ import numpy as np
 from llmhrl.skills.base import SkillLibrary, SkillStatus
 
 
+def format_traj(descriptions) -> str:
+    """``l_traj`` as the prompt shows it: "pick:green:key, unlock:green:door"."""
+    return ", ".join(descriptions)
+
+
 class OptionEnv:
     """Semi-MDP over a skill library; counts primitive environment steps."""
 
@@ -53,7 +58,7 @@ class OptionEnv:
 
     @property
     def l_traj(self) -> str:
-        return ", ".join(self.library.descriptions[i] for i in self.traj)
+        return format_traj(self.library.descriptions[i] for i in self.traj)
 
     def skill_tokens(self, length: int = 3) -> np.ndarray:
         """[n_skills, length] token ids of the skill descriptions, in the goal's vocabulary, so a
