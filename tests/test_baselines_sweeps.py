@@ -35,7 +35,7 @@ def test_every_method_runs_end_to_end(method, tiny_cfg, tmp_path):
 
 @pytest.mark.parametrize("task", ["unlock_reach", "key_corridor_v0", "key_corridor_v1"])
 def test_oracle_solves_every_task_and_shaping_pays_each_subtask_once(task):
-    cfg = make_cfg(f"task={task}", "method=shaped")
+    cfg = make_cfg(f"task={task}", "method=shaped", "learner.gamma=1.0")  # undiscounted sums
     env = build.option_env(cfg)
     n_stages = {"unlock_reach": 2, "key_corridor_v0": 2, "key_corridor_v1": 3}[task]
     for seed in range(10):
@@ -45,8 +45,9 @@ def test_oracle_solves_every_task_and_shaping_pays_each_subtask_once(task):
             _, r, term, trunc, info = env.step(env.library.index[env.unwrapped.oracle_subtask()])
             total += r
             done = term or trunc
-        assert info["success"]
-        assert total > 1.0  # the sub-task rewards came on top of the success reward
+        assert info["success"] and env.unwrapped.subtasks_done() == n_stages
+        # success pays 1, and each sub-task of the plan pays the bonus exactly once
+        assert total == pytest.approx(1.0 + 0.1 * n_stages)
     # by hand, with gamma = 1: picking the key pays the bonus, dropping and re-picking it does not
     from llmhrl.skills.minigrid import minigrid_skills
     from llmhrl.skills.option_env import OptionEnv
@@ -57,7 +58,6 @@ def test_oracle_solves_every_task_and_shaping_pays_each_subtask_once(task):
     rewards = [oenv.step(oenv.library.index[d])[1] for d in (f"pick:{color}:key", "drop", f"pick:{color}:key")]
     assert rewards == [0.5, 0.0, 0.0]
     assert oenv.step(oenv.library.index[f"unlock:{color}:door"])[1] == 0.5
-    assert n_stages >= 2
 
 
 def test_v1_oracle_reads_avoided_doors_from_the_goal():

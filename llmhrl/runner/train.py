@@ -46,11 +46,8 @@ def train(cfg: DictConfig, out: Path) -> dict:
     build.check(cfg)
     out.mkdir(parents=True, exist_ok=True)
     with (out / ".lock").open("w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        try:
-            return _train(cfg, out)
-        finally:
-            fcntl.flock(lock, fcntl.LOCK_UN)
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
+        return _train(cfg, out)
 
 
 def _train(cfg: DictConfig, out: Path) -> dict:
@@ -92,7 +89,6 @@ def _train(cfg: DictConfig, out: Path) -> dict:
         metrics_path.unlink()
 
     logger = make_logger(cfg, out)
-    prior_name = provider.name if provider else None
     bar = tqdm(total=budget, initial=min(collector.env_steps, budget), unit="step",
                disable=not cfg.train.progress, dynamic_ncols=True,
                desc=f"{cfg.task.name}/{cfg.method.name}/s{cfg.seed}")
@@ -111,13 +107,7 @@ def _train(cfg: DictConfig, out: Path) -> dict:
     bar.close()
 
     result = evaluate(build.option_env(cfg, shaped=False), learner, cfg.eval.episodes, cfg.eval.greedy, cfg.seed)
-    result.update({
-        "task": cfg.task.name, "method": cfg.method.name, "seed": int(cfg.seed),
-        "train_env_steps": collector.env_steps, "train_prior": prior_name,
-        "train_prior_is_language_model": provider.is_language_model if provider else None,
-        "train_wall_s": time.perf_counter() - t_start,
-    })
-    (out / "eval.json").write_text(json.dumps(result, indent=2))
+    write_eval(out, cfg, result, provider, collector.env_steps, t_start)
     logger.log({f"eval/{k}": v for k, v in result.items() if isinstance(v, (int, float))})
     logger.finish()
     return result
@@ -129,10 +119,18 @@ def run_fixed(cfg: DictConfig, out: Path) -> dict:
     provider = build.prior_provider(cfg) if cfg.method.use_prior else None
     result = evaluate_fixed(build.option_env(cfg, shaped=False), cfg.method.policy, cfg.eval.episodes,
                             cfg.seed, provider)
-    result.update({"task": cfg.task.name, "method": cfg.method.name, "seed": int(cfg.seed),
-                   "train_env_steps": 0, "train_prior": provider.name if provider else None,
-                   "train_prior_is_language_model": provider.is_language_model if provider else None,
-                   "train_wall_s": time.perf_counter() - t0})
+    return write_eval(out, cfg, result, provider, 0, t0)
+
+
+def write_eval(out: Path, cfg: DictConfig, result: dict, provider, env_steps: int, t0: float) -> dict:
+    """Add what the run was (task, method, seed, the prior it trained with) to an evaluation
+    and write it as ``eval.json``: the file that marks a run finished."""
+    result.update({
+        "task": cfg.task.name, "method": cfg.method.name, "seed": int(cfg.seed),
+        "train_env_steps": env_steps, "train_prior": provider.name if provider else None,
+        "train_prior_is_language_model": provider.is_language_model if provider else None,
+        "train_wall_s": time.perf_counter() - t0,
+    })
     (out / "eval.json").write_text(json.dumps(result, indent=2))
     return result
 

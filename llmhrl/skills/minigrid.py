@@ -81,26 +81,18 @@ def _grid_cache(env) -> dict:
     return cache
 
 
-def _grid_key(env, cache) -> tuple:
-    """Identifies the cells' contents: the env's ``grid_version`` where it keeps one, otherwise
-    the passability and identity of every non-wall cell."""
-    version = getattr(env, "grid_version", None)
-    if version is not None:
-        return (version, id(env.carrying))
-    cells = env.grid.grid
-    return tuple((cells[i], cells[i] is None or cells[i].can_overlap()) for i in cache["open"])
-
-
 def _reach(env) -> _Reach:
-    """The search tree for the env's current pose and cells, cached: skills that fail without
-    moving the agent (the common case under a random policy) reuse it instead of searching."""
+    """The search tree for the env's current pose and cells. Envs that keep a ``grid_version``
+    (bumped whenever a cell may change) get it cached: skills that fail without moving the
+    agent (the common case under a random policy) reuse it instead of searching again."""
     grid = env.grid
     cells = grid.grid
     cache = _grid_cache(env)
     w = grid.width
     start = (int(env.agent_pos[1]) * w + int(env.agent_pos[0])) * 4 + int(env.agent_dir)
-    key = (start, _grid_key(env, cache))
-    if cache["key"] != key:
+    version = getattr(env, "grid_version", None)
+    key = (start, version)
+    if version is None or cache["key"] != key:
         free = bytearray(len(cells))
         for i in cache["open"]:
             c = cells[i]
@@ -120,14 +112,14 @@ def plan_to_face(env, targets: set[tuple[int, int]]) -> list[int] | None:
 def find(env, obj_type: str, color: str, where=None) -> set[tuple[int, int]]:
     """Positions of the objects of this type and color (optionally filtered by ``where``)."""
     cache = _grid_cache(env)
-    key = _grid_key(env, cache)
-    if cache["index_key"] != key:
+    version = getattr(env, "grid_version", None)
+    if version is None or cache["index_key"] != version:
         w, cells, index = env.grid.width, env.grid.grid, {}
         for i in cache["open"]:
             c = cells[i]
             if c is not None:
                 index.setdefault((c.type, c.color), []).append((i % w, i // w, c))
-        cache["index_key"], cache["index"] = key, index
+        cache["index_key"], cache["index"] = version, index
     return {(x, y) for x, y, c in cache["index"].get((obj_type, color), ()) if where is None or where(c)}
 
 

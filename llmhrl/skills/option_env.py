@@ -43,6 +43,8 @@ class OptionEnv:
         self.traj: list[int] = []
         self.decisions = 0
         self._obs: dict[str, np.ndarray] | None = None
+        # An env with observe() can skip encoding the observations inside an option.
+        self._lazy = hasattr(env.unwrapped, "observe")
 
     @property
     def n_actions(self) -> int:
@@ -127,7 +129,7 @@ class OptionEnv:
     def step(self, action: int):
         skill = self.library[int(action)]
         env = self.unwrapped
-        lazy = hasattr(env, "observe")  # the env can skip the observations inside the option
+        lazy = self._lazy
         if lazy:
             env.defer_obs = True
         try:

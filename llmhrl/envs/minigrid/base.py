@@ -156,8 +156,9 @@ class TaskEnv(MiniGridEnv):
         return obs, float(reward), terminated, truncated, info
 
     def _encode_grid(self) -> np.ndarray:
-        """``Grid.encode()`` at a fraction of its cost: walls never move within an episode, so
-        their encoding is kept from the reset and only the other cells are visited each step."""
+        """``Grid.encode()`` at a fraction of its cost. Walls never move within an episode, so
+        their encoding is kept from the reset; the other cells are re-encoded only when
+        ``grid_version`` says a cell may have changed (agent moves and turns change none)."""
         if getattr(self, "_walls_grid", None) is not self.grid:
             img = self.grid.encode()
             w = self.width
@@ -166,14 +167,16 @@ class TaskEnv(MiniGridEnv):
                 if c is None or c.type != "wall":
                     img[i % w, i // w] = (OBJECT_TO_IDX["empty"], 0, 0)
                     self._open_cells.append((i, i % w, i // w))
-            self._walls_img, self._walls_grid = img, self.grid
-        img = self._walls_img.copy()
-        cells = self.grid.grid
-        for i, x, y in self._open_cells:
-            c = cells[i]
-            if c is not None:
-                img[x, y] = c.encode()
-        return img
+            self._walls_img, self._walls_grid, self._img_version = img, self.grid, None
+        if self._img_version != self.grid_version:
+            img = self._walls_img.copy()
+            cells = self.grid.grid
+            for i, x, y in self._open_cells:
+                c = cells[i]
+                if c is not None:
+                    img[x, y] = c.encode()
+            self._img, self._img_version = img, self.grid_version
+        return self._img.copy()
 
     # A caller that steps several times and reads only the last observation (the option env
     # running a skill) sets ``defer_obs`` and calls ``observe()`` at the end; steps then return
