@@ -15,7 +15,7 @@ seed: 0
 
 train:
   env_steps: ${task.env_steps}   # total budget in PRIMITIVE environment steps (figures' x-axis)
-  torch_threads: 1               # one thread per run, so sweeps fill the cores with jobs
+  torch_threads: auto            # auto: all cores for one run, cores // n_jobs in a joblib sweep
   checkpoint_every: 5            # iterations between checkpoints (resume point)
   progress: true                 # tqdm bar with steps, success rate and steps/s
   force: false                   # retrain even if eval.json exists

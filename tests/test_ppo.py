@@ -71,3 +71,33 @@ def test_lambda_schedule():
         assert all(a >= b for a, b in zip(ys, ys[1:])) and ys[-1] == 0.0
     with pytest.raises(ValueError, match="unknown lambda schedule"):
         lambda_at(0.5, kind="step")
+
+
+def test_skill_head_equals_its_explicit_formula():
+    """The factorized skill head computes tanh(W_s h + W_k skill + W_m m) with the word matches
+    m[b,a,t,l] = <skill[a,t], goal[b,l]> / sqrt(d), for every state b and skill a."""
+    from llmhrl.learners.ppo import PolicyNet, PPOConfig
+
+    torch.manual_seed(0)
+    cfg = PPOConfig(hidden=32, head_hidden=16, word_dim=8)
+    tokens = np.random.RandomState(0).randint(0, 20, (7, 3))
+    net = PolicyNet({"goal_tokens": ((10,), 20)}, 7, cfg, tokens, vocab_size=20)
+    torch.nn.init.normal_(net.head[-1].weight)  # undo the near-zero init, so the check bites
+    h, text, bias = torch.randn(5, 32), torch.randint(0, 20, (5, 10)), torch.randn(5, 7)
+    goal, skills = net.words(text), net.words(net.skill_tokens)
+    m = torch.einsum("atd,bld->batl", skills, goal) / 8 ** 0.5
+    pre = (net.head_state(h).unsqueeze(1) + net.head_skill(skills.flatten(1))
+           + net.head_match(m.flatten(-2)))
+    expected = net.head(pre).squeeze(-1) + bias
+    got = net(h, text, bias)
+    assert got.shape == (5, 7)
+    torch.testing.assert_close(got, expected, rtol=1e-5, atol=1e-5)
+
+
+def test_torch_threads_setting():
+    import os
+
+    assert build.threads(3) == 3
+    assert build.threads("auto") == max(1, min(len(os.sched_getaffinity(0)), 8))  # not under Hydra
+    with pytest.raises(build.ConfigError, match="torch_threads"):
+        build.threads(0)

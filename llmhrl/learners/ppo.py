@@ -162,10 +162,18 @@ class PolicyNet(nn.Module):
             return self.head(h) + prior_bias
         goal = self.words(text.long())  # [B, L, d]
         skills = self.words(self.skill_tokens)  # [A, T, d]
-        match = torch.einsum("atd,bld->batl", skills, goal) / skills.shape[-1] ** 0.5
-        pre = (self.head_state(h).unsqueeze(-2) + self.head_skill(skills.flatten(1))
-               + self.head_match(match.flatten(-2)))  # [B, A, head_hidden]
-        return self.head(pre).squeeze(-1) + prior_bias
+        # The first layer on [h, skill words, matches], where the matches are
+        # m[b,a,t,l] = <skill[a,t], goal[b,l]> / sqrt(d), as one matrix product laid out [A, B, H]
+        # without materializing m:  sum_{t,l} W[h,t,l] m[b,a,t,l] + sum_{t,d} S[h,t,d] skill[a,t,d]
+        #   = sum_{t,d} skill[a,t,d] * (sum_l W[h,t,l] goal[b,l,d] / sqrt(d) + S[h,t,d]).
+        a, t, d = skills.shape
+        b, length = goal.shape[:2]
+        w = self.head_match.weight.view(-1, t, length)  # [H, T, L]
+        q = torch.einsum("htl,bld->tdbh", w, goal * d ** -0.5)  # [T, d, B, H]
+        q = q + self.head_skill.weight.t().reshape(t, d, 1, -1)
+        state = self.head_state(h).reshape(1, -1)  # [1, B*H], the same for every skill
+        pre = torch.addmm(state, skills.reshape(a, t * d), q.reshape(t * d, -1)).view(a, b, -1)
+        return self.head(pre).squeeze(-1).t() + prior_bias  # [B, A]
 
 
 class PPOLearner:
@@ -199,7 +207,7 @@ class PPOLearner:
         )
         self.loss.set_keys(sample_log_prob="action_log_prob")
         self.params = [*self.common.parameters(), *self.loss.parameters()]
-        self.optim = torch.optim.Adam(self.params, lr=cfg.lr, eps=1e-5)
+        self.optim = torch.optim.Adam(self.params, lr=cfg.lr, eps=1e-5, fused=True)
 
     # -- collection --------------------------------------------------------------------
     def obs_td(self, obs: list[dict[str, np.ndarray]]) -> TensorDict:
@@ -263,7 +271,7 @@ class PPOLearner:
         for _ in range(self.cfg.epochs):
             perm = torch.randperm(n, generator=generator)
             for start in range(0, n, self.cfg.minibatch_size):
-                mb = flat[perm[start : start + self.cfg.minibatch_size]].clone()
+                mb = flat[perm[start : start + self.cfg.minibatch_size]]  # indexing copies
                 out = self.loss_td(mb)
                 loss = out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]
                 self.optim.zero_grad()

@@ -197,6 +197,39 @@ def learner(cfg: DictConfig, env: OptionEnv) -> PPOLearner:
     return PPOLearner(env.observation_spec(), env.n_actions, pcfg, env.skill_tokens(), env.vocab_size)
 
 
+def threads(setting) -> int:
+    """``train.torch_threads``: a number, or ``auto`` = this process's share of the cores.
+
+    ``auto`` gives a lone run every core it may use (its CPU affinity, which Slurm sets to the
+    job's allocation) and a job of a local joblib sweep ``cores // n_jobs``; under another
+    launcher, ``SLURM_CPUS_PER_TASK`` or ``OMP_NUM_THREADS`` (Ray sets it to the task's CPUs),
+    else one. The
+    resolved number is written to the run's config.yaml: results are reproducible for a given
+    thread count, and the float reductions of several threads differ in the last bits from one.
+    """
+    if str(setting) != "auto":
+        n = int(setting)
+        if n < 1:
+            raise ConfigError(f"train.torch_threads must be >= 1 or auto, got {setting}")
+        return n
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    try:
+        from hydra.core.hydra_config import HydraConfig
+        from hydra.types import RunMode
+
+        hc = HydraConfig.get()
+        if hc.mode == RunMode.MULTIRUN:
+            jobs = hc.launcher.get("n_jobs")
+            if jobs is not None:  # joblib: n_jobs <= 0 means one job per core
+                jobs = int(jobs) if int(jobs) > 0 else cores
+                return max(1, cores // jobs)
+            env = os.environ.get("SLURM_CPUS_PER_TASK") or os.environ.get("OMP_NUM_THREADS") or 1
+            return max(1, int(env))
+    except ValueError:  # not under Hydra
+        pass
+    return max(1, min(cores, 8))
+
+
 def set_threads(n: int) -> None:
     torch.set_num_threads(int(n))
     os.environ.setdefault("OMP_NUM_THREADS", str(n))
