@@ -6,7 +6,8 @@ Every task is a registered gymnasium environment that exposes, on its unwrapped 
 - ``success``: whether the task has been completed;
 - ``goal_texts()`` (a classmethod): every goal text the task can produce;
 - ``oracle_subtask()``: the skill description a perfect planner would issue now (used by the
-  simulated prior and, later, the oracle baseline; never by a learner).
+  simulated prior and the oracle baseline; never by a learner);
+- optionally ``caption()``: the state as text, which the prior's question then includes.
 
 Environments know nothing of skills' implementations, priors or learners.
 """
@@ -20,6 +21,9 @@ TASKS: dict[str, tuple[str, str]] = {
     "unlock_reach": ("llmhrl/UnlockReach-v0", "llmhrl.envs.minigrid.unlock_reach:UnlockReachEnv"),
     "key_corridor_v0": ("llmhrl/KeyCorridorV0-v0", "llmhrl.envs.minigrid.key_corridor:KeyCorridorV0Env"),
     "key_corridor_v1": ("llmhrl/KeyCorridorV1-v0", "llmhrl.envs.minigrid.key_corridor:KeyCorridorV1Env"),
+    "make_wood_pickaxe": ("llmhrl/CrafterMakeWoodPickaxe-v0", "llmhrl.envs.crafter.tasks:MakeWoodPickaxeEnv"),
+    "get_stone": ("llmhrl/CrafterGetStone-v0", "llmhrl.envs.crafter.tasks:GetStoneEnv"),
+    "make_stone_pickaxe": ("llmhrl/CrafterMakeStonePickaxe-v0", "llmhrl.envs.crafter.tasks:MakeStonePickaxeEnv"),
 }
 
 

@@ -19,13 +19,16 @@ import torch
 class PriorQuery:
     """One high-level decision: the goal, the trajectory so far and the skills to ask about.
 
-    ``oracle`` is the task's correct next skill; only the simulated prior may read it.
+    ``state`` is the env's caption of the current state ("" where the env has none, as in
+    MiniGrid, whose goal and trajectory say all). ``oracle`` is the task's correct next skill;
+    only the simulated prior may read it.
     """
 
     goal: str
     traj: str
     skills: tuple[str, ...]
     oracle: str | None = None
+    state: str = ""
 
 
 @dataclass
@@ -70,13 +73,14 @@ class PriorProvider:
 
     def __init__(self) -> None:
         self.stats = PriorStats()
-        self._memo: dict[tuple[str, str, tuple[str, ...], str | None], np.ndarray] = {}
+        self._memo: dict[tuple[str, str, str, tuple[str, ...], str | None], np.ndarray] = {}
 
     def answer(self, query: PriorQuery) -> np.ndarray:
         """``F``: one answer in [0, 1] per skill (1 = "Yes")."""
         self.stats.queries += 1
         self.stats.questions += len(query.skills)
-        key = (query.goal, query.traj, query.skills, query.oracle if self.needs_oracle else None)
+        key = (query.goal, query.traj, query.state, query.skills,
+               query.oracle if self.needs_oracle else None)
         F = self._memo.get(key)
         if F is None:
             if not self.counts_requests:  # one model evaluation per decision

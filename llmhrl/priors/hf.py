@@ -69,6 +69,7 @@ class HFPrior(PriorProvider):
         return np.concatenate(out)
 
     def _answer(self, query: PriorQuery) -> np.ndarray:
-        prompts = [self.prompts.render(query.goal, query.traj, s, query.skills) for s in query.skills]
+        prompts = [self.prompts.render(query.goal, query.traj, s, query.skills, query.state)
+                   for s in query.skills]
         p = self.yes_probability(prompts)
         return p if self.soft else (p > 0.5).astype(np.float32)

@@ -207,11 +207,11 @@ class LLMPrior(PriorProvider):
         """The cache key of one request of this provider."""
         return request_key(self._identity(params), prompt)
 
-    def requests(self, goal: str, traj: str, skills: Sequence[str]) -> list[tuple[str, dict]]:
+    def requests(self, goal: str, traj: str, skills: Sequence[str], state: str = "") -> list[tuple[str, dict]]:
         """The (prompt, decoding parameters) requests one decision sends first in this mode."""
         if self.mode == "batched":
-            return [(self.prompts.render_batched(goal, traj, skills), self.batched_params)]
-        return [(self.prompts.render(goal, traj, s, skills), self.params) for s in skills]
+            return [(self.prompts.render_batched(goal, traj, skills, state), self.batched_params)]
+        return [(self.prompts.render(goal, traj, s, skills, state), self.params) for s in skills]
 
     def request(self, prompt: str, params: dict) -> dict:
         """One response, from the cache when it has it, else from the client (then cached)."""
@@ -273,7 +273,7 @@ class LLMPrior(PriorProvider):
         return self._unparsed(prompt, resp["text"]) if yes is None else float(yes)
 
     def _per_skill(self, query: PriorQuery) -> np.ndarray:
-        args = [(self.prompts.render(query.goal, query.traj, s, query.skills), self.params)
+        args = [(self.prompts.render(query.goal, query.traj, s, query.skills, query.state), self.params)
                 for s in query.skills]
         if self.concurrency == 1:
             return np.array([self._one(*a) for a in args], dtype=np.float32)
@@ -282,7 +282,7 @@ class LLMPrior(PriorProvider):
 
     def _answer(self, query: PriorQuery) -> np.ndarray:
         if self.mode == "batched":
-            ((prompt, params),) = self.requests(query.goal, query.traj, query.skills)
+            ((prompt, params),) = self.requests(query.goal, query.traj, query.skills, query.state)
             resp = self.request(prompt, params)
             parsed = parse_batched(resp["text"], len(query.skills))
             if parsed is not None:

@@ -22,9 +22,15 @@ from dataclasses import dataclass
 TEMPLATE_VERSION = "paper-v2"
 
 
-def question(goal: str, traj: str, skill: str) -> str:
+def context(goal: str, traj: str, state: str = "") -> str:
+    """``Goal:`` / ``So far:`` lines, and ``Observation:`` where the env captions its state."""
+    lines = f"Goal: {goal}\nSo far: {traj}"
+    return f"{lines}\nObservation: {state}" if state else lines
+
+
+def question(goal: str, traj: str, skill: str, state: str = "") -> str:
     """One yes/no question in the appendix's format."""
-    return f"Goal: {goal}\nSo far: {traj}\nQuestion: Should I {skill}?\nAnswer:"
+    return f"{context(goal, traj, state)}\nQuestion: Should I {skill}?\nAnswer:"
 
 
 @dataclass(frozen=True)
@@ -33,6 +39,7 @@ class Example:
     traj: str
     skill: str
     answer: str
+    state: str = ""
 
 
 @dataclass(frozen=True)
@@ -50,7 +57,8 @@ class PromptSet:
         if missing:
             raise ValueError(f"the env's prompt config lacks {missing}; see conf/env/minigrid.yaml")
         examples = tuple(Example(str(e["goal"]), str(e.get("traj") or ""), str(e["skill"]),
-                                 str(e["answer"])) for e in cfg["examples"])
+                                 str(e["answer"]), str(e.get("state") or ""))
+                         for e in cfg["examples"])
         return cls(str(cfg["preamble"]), examples, str(cfg["batched_instruction"]),
                    int(cfg.get("listed_skills", 5)))
 
@@ -58,17 +66,19 @@ class PromptSet:
         listed = ", ".join(f'"{s}"' for s in skills[: self.listed_skills])
         return self.preamble.strip().format(skills=listed)
 
-    def render(self, goal: str, traj: str, skill: str, skills: Sequence[str]) -> str:
-        """The full per-skill prompt: preamble, examples, then the question."""
-        shots = [question(e.goal, e.traj, e.skill) + f" {e.answer}" for e in self.examples]
-        return "\n\n".join([self.header(skills), *shots, question(goal, traj, skill)])
+    def shots(self) -> list[str]:
+        return [question(e.goal, e.traj, e.skill, e.state) + f" {e.answer}" for e in self.examples]
 
-    def render_batched(self, goal: str, traj: str, skills: Sequence[str]) -> str:
+    def render(self, goal: str, traj: str, skill: str, skills: Sequence[str], state: str = "") -> str:
+        """The full per-skill prompt: preamble, examples, then the question."""
+        return "\n\n".join([self.header(skills), *self.shots(), question(goal, traj, skill, state)])
+
+    def render_batched(self, goal: str, traj: str, skills: Sequence[str], state: str = "") -> str:
         """One prompt asking about every skill of the decision."""
-        shots = [question(e.goal, e.traj, e.skill) + f" {e.answer}" for e in self.examples]
+        shots = self.shots()
         listing = "\n".join(f"{i + 1}. Should I {s}?" for i, s in enumerate(skills))
         return "\n\n".join([
             self.header(skills), *shots,
             self.batched_instruction.strip().format(n=len(skills)),
-            f"Goal: {goal}\nSo far: {traj}\nQuestions:\n{listing}\nAnswers:",
+            f"{context(goal, traj, state)}\nQuestions:\n{listing}\nAnswers:",
         ])

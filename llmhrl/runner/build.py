@@ -23,7 +23,11 @@ def skill_library(cfg: DictConfig):
         from llmhrl.skills.minigrid import minigrid_skills
 
         return minigrid_skills(budget=cfg.env.skill_budget)
-    raise ConfigError(f"env={cfg.env.name} has no skill library yet; available: env=minigrid")
+    if cfg.env.name == "crafter":
+        from llmhrl.skills.crafter import crafter_skills
+
+        return crafter_skills(budget=cfg.env.skill_budget)
+    raise ConfigError(f"env={cfg.env.name} has no skill library yet; available: env=minigrid, env=crafter")
 
 
 def check(cfg: DictConfig) -> None:
@@ -48,7 +52,7 @@ def option_env(cfg: DictConfig, shaped: bool = True) -> OptionEnv:
     """The option env of the config's task; with the shaped baseline's sub-task rewards during
     training (``shaped=False`` for evaluation, which scores the task's own reward)."""
     max_decisions = cfg.task.get("max_decisions") or cfg.env.max_decisions  # a task may need more
-    env = make_task(cfg.task.name)
+    env = make_task(cfg.task.name, **OmegaConf.to_container(cfg.env.get("game") or {}))
     bonus = float(cfg.method.get("shaping_reward", 0.0) or 0.0)
     if shaped and bonus:
         from llmhrl.envs.shaping import SubtaskShaping
@@ -176,7 +180,7 @@ def prior_query(provider: PriorProvider, env: OptionEnv, skills: tuple[str, ...]
     """The paper's question for every skill at ``env``'s current (goal, l_traj); the task's
     oracle sub-task is attached only for providers that read it (the simulated prior)."""
     oracle = env.unwrapped.oracle_subtask() if provider.needs_oracle else None
-    return PriorQuery(env.goal, env.l_traj, skills, oracle)
+    return PriorQuery(env.goal, env.l_traj, skills, oracle, env.state_text)
 
 
 def prior_fn(provider: PriorProvider, skills: list[str]):

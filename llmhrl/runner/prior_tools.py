@@ -39,6 +39,11 @@ def contexts(cfg: DictConfig, scope: str = "all", max_goals: int | None = None
     if scope not in ("all", "relevant"):
         raise ValueError(f"--scope must be all or relevant, got {scope!r}")
     env = build.option_env(cfg)
+    if hasattr(env.unwrapped, "caption"):
+        raise ValueError(
+            f"env={cfg.env.name} asks about a caption of the state too (Observation: ...), which "
+            f"cannot be enumerated ahead of training; train once with the cache on (every answer "
+            f"is cached), then `llmhrl prior export` to share the answers")
     skills = list(env.library.descriptions)
     goals = type(env.unwrapped).goal_texts()[: max_goals or None]
     out = []
@@ -118,7 +123,8 @@ def inspect(cfg: DictConfig, episodes: int = 20, seed: int = 500_000) -> dict:
             fn += int((~yes & truth).sum())
             n_yes.append(int(yes.sum()))
             if ep == 0:
-                rows.append({"goal": env.goal, "so_far": env.l_traj, "oracle": oracle,
+                rows.append({"goal": env.goal, "so_far": env.l_traj, "state": env.state_text,
+                             "oracle": oracle,
                              "yes": [s for s, y in zip(skills, yes) if y],
                              "F_oracle": float(F[truth].max())})
             _, _, term, trunc, _ = env.step(env.library.index[oracle])

@@ -59,6 +59,12 @@ class OptionEnv:
         return self.unwrapped.goal_text
 
     @property
+    def state_text(self) -> str:
+        """The env's caption of its current state for the prior ("" where it has none)."""
+        caption = getattr(self.unwrapped, "caption", None)
+        return caption() if caption is not None else ""
+
+    @property
     def l_traj(self) -> str:
         return format_traj(self.library.descriptions[i] for i in self.traj)
 
