@@ -5,36 +5,27 @@ BIN := $(VENV)/bin
 
 .PHONY: install test test-fast bench reproduce-figures prior-quality clean
 
-# make reproduce-figures            the paper's MiniGrid comparison, offline language-model prior
-#                                   (minilm) and the simulated prior at a 10% error rate
+# make reproduce-figures            the paper's MiniGrid and Crafter comparisons, offline
+#                                   language-model prior (minilm) and the simulated prior at a
+#                                   10% error rate
 # make reproduce-figures FAST=1     a few-minute version (tiny budgets, 2 seeds)
+# make reproduce-figures FIGS=fig_crafter   one figure only
 # make reproduce-figures PRIOR=openai   (or local / replay, with their prior.* settings in ARGS)
 PRIOR ?=
 ARGS ?=
-EXP := $(if $(FAST),fig_minigrid_fast,fig_minigrid)
-
-install:
-	$(PY) -m venv $(VENV)
-	$(BIN)/pip install --upgrade "pip<27"
-	$(BIN)/pip install -e ".[dev]"
-
-test:
-	$(BIN)/python -m pytest -q
-
-test-fast:
-	$(BIN)/python -m pytest -q -m "not slow"
-
-bench:
-	$(BIN)/python experiments/bench_option_env.py
+SUFFIX := $(if $(FAST),_fast,)
+FIGS ?= fig_minigrid fig_crafter   # one sweep preset per figure of the paper (conf/experiment/)
 
 reproduce-figures:
-ifeq ($(PRIOR),)
-	$(BIN)/llmhrl train -m experiment=$(EXP) prior=minilm $(ARGS)
-	$(BIN)/llmhrl train -m experiment=$(EXP) prior=simulated prior.error_rate=0.1 $(ARGS)
-else
-	$(BIN)/llmhrl train -m experiment=$(EXP) prior=$(PRIOR) $(ARGS)
-endif
-	$(BIN)/llmhrl plot multirun/$(EXP) --out figures/$(EXP)
+	@for fig in $(FIGS); do exp=$${fig}$(SUFFIX); \
+	  if [ -z "$(PRIOR)" ]; then \
+	    $(BIN)/llmhrl train -m experiment=$$exp prior=minilm $(ARGS) || exit 1; \
+	    $(BIN)/llmhrl train -m experiment=$$exp prior=simulated prior.error_rate=0.1 $(ARGS) || exit 1; \
+	  else \
+	    $(BIN)/llmhrl train -m experiment=$$exp prior=$(PRIOR) $(ARGS) || exit 1; \
+	  fi; \
+	  $(BIN)/llmhrl plot multirun/$$exp --out figures/$$exp || exit 1; \
+	done
 
 prior-quality:
 	$(BIN)/llmhrl train -m experiment=prior_quality $(ARGS)

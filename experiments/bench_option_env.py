@@ -10,12 +10,13 @@ import sys
 import tempfile
 from pathlib import Path
 
-from llmhrl.envs import TASKS
+from llmhrl.envs import TASKS, task_env
 from llmhrl.runner.bench import bench_option_env
 
 if __name__ == "__main__":
     for task in TASKS:
-        print(json.dumps(bench_option_env(task, 30000)))
+        if task_env(task) == "minigrid":
+            print(json.dumps(bench_option_env(task, 30000)))
     with tempfile.TemporaryDirectory() as d:
         subprocess.run([sys.executable, "-m", "llmhrl.cli", "train", "task=unlock_reach",
                         "train.env_steps=30000", "eval.episodes=5", "train.progress=false",

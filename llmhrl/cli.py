@@ -249,10 +249,11 @@ def bench(
     task: str = typer.Option("unlock_reach", help="task name"),
     steps: int = typer.Option(20000, help="primitive steps per measurement"),
 ) -> None:
-    """Primitive steps/s of the option env under random skills vs bare MiniGrid random steps."""
-    from llmhrl.runner.bench import bench_option_env
+    """Primitive steps/s of the option env under random skills, as a ratio against the bare env
+    (MiniGrid random steps; for Crafter tasks, stock crafter.Env with its rendering)."""
+    from llmhrl.runner.bench import bench as run_bench
 
-    typer.echo(json.dumps(bench_option_env(task, steps), indent=2))
+    typer.echo(json.dumps(run_bench(task, steps), indent=2))
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -71,10 +71,18 @@ def test_v1_oracle_reads_avoided_doors_from_the_goal():
         assert first.startswith("open:") and first.split(":")[1] not in avoid
 
 
+def _preset_task(experiment: str) -> str:
+    """A task of the preset's environment (a preset that overrides /env names it)."""
+    text = (Path(CONF_DIR) / "experiment" / f"{experiment}.yaml").read_text()
+    if "defaults:\n  - fig_crafter" in text or "override /env: crafter" in text:
+        return "make_wood_pickaxe"
+    return "unlock_reach"
+
+
 @pytest.mark.parametrize("experiment", EXPERIMENTS)
 def test_every_experiment_preset_composes_and_runs_tiny(experiment, tmp_path):
     r = run_cli("train", "-m", f"experiment={experiment}", *TINY, "train.env_steps=200",
-                "eval.episodes=2", "seed=0", "task=unlock_reach", "method=llmxhrl,oracle",
+                "eval.episodes=2", "seed=0", f"task={_preset_task(experiment)}", "method=llmxhrl,oracle",
                 "hydra.launcher.n_jobs=2", f"hydra.sweep.dir={tmp_path}", timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     runs = sorted(p.parent.name for p in tmp_path.rglob("eval.json"))

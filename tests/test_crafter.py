@@ -208,3 +208,15 @@ def test_short_llmxhrl_run_end_to_end(tiny_cfg, tmp_path):
     assert rows[-1]["env_steps"] >= 800 and rows[-1]["prior_queries"] > 0
     assert result["train_prior"].startswith("minilm") and result["prior_queries"] == 0
     assert 0.0 <= result["success_rate"] <= 1.0 and result["episodes"] == 3
+
+
+def test_achievement_score_formula():
+    from crafter import constants
+
+    from llmhrl.envs.crafter.tasks import achievement_score
+
+    assert achievement_score([[]]) == 0.0
+    assert abs(achievement_score([list(constants.achievements)]) - 100.0) < 1e-9
+    # one achievement in half of the episodes: exp(ln(51) / 22) - 1
+    expected = float(np.exp(np.log(51.0) / len(constants.achievements)) - 1)
+    assert abs(achievement_score([["collect_wood"], []]) - expected) < 1e-9

@@ -1,4 +1,4 @@
 # Crafter GetStone: a wood pickaxe first, then collect stone.
 name: get_stone
 env: crafter
-env_steps: 300000
+env_steps: 200000

@@ -1,4 +1,4 @@
 # Crafter MakeStonePickaxe: wood, table, wood pickaxe, stone, stone pickaxe.
 name: make_stone_pickaxe
 env: crafter
-env_steps: 400000
+env_steps: 300000

@@ -1,4 +1,4 @@
 # Crafter MakeWoodPickaxe: collect wood -> place table -> make wood pickaxe.
 name: make_wood_pickaxe
 env: crafter
-env_steps: 200000
+env_steps: 150000

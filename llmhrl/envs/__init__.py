@@ -27,6 +27,11 @@ TASKS: dict[str, tuple[str, str]] = {
 }
 
 
+def task_env(name: str) -> str:
+    """The environment family of a task: ``minigrid`` or ``crafter``."""
+    return TASKS[name][1].split(".")[2]
+
+
 def register_all() -> None:
     """Register every task with gymnasium (idempotent)."""
     for env_id, entry in TASKS.values():

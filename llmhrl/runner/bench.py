@@ -1,6 +1,8 @@
-"""Benchmark: option-env primitive steps/s under random skills vs bare random MiniGrid steps.
+"""Benchmarks: option-env primitive steps/s under random skills against the bare environment.
 
-Both run in the same process on the same seeded layouts; the result is reported as a ratio.
+MiniGrid: against bare random MiniGrid steps on the same seeded layouts. Crafter: the option env
+in its pixel-free mode against stock ``crafter.Env`` random steps, which render every frame.
+Both sides run in the same process and count their resets; the result is reported as a ratio.
 """
 
 from __future__ import annotations
@@ -41,3 +43,54 @@ def bench_option_env(task: str, steps: int = 20000, seed: int = 0) -> dict:
     option = oenv.env_steps / dt
     return {"task": task, "bare_steps_per_s": bare, "option_env_steps_per_s": option,
             "ratio": option / bare, "option_decisions_per_s": decisions / dt}
+
+
+def bench_crafter(task: str, steps: int = 20000, seed: int = 0) -> dict:
+    import crafter
+
+    from llmhrl.skills.crafter import crafter_skills
+
+    rng = np.random.default_rng(seed)
+    stock = crafter.Env(seed=seed)
+    t0 = time.perf_counter()
+    stock.reset()
+    resets, reset_s, n = 1, time.perf_counter() - t0, 0
+    while n < steps:
+        _, _, done, _ = stock.step(int(rng.integers(len(crafter.constants.actions))))
+        n += 1
+        if done:
+            t1 = time.perf_counter()
+            stock.reset()
+            resets, reset_s = resets + 1, reset_s + time.perf_counter() - t1
+    stock_dt = time.perf_counter() - t0
+    stock_resets, stock_reset_s = resets, reset_s
+
+    oenv = OptionEnv(make_task(task), crafter_skills())
+    t0 = time.perf_counter()
+    oenv.reset(seed=seed)
+    resets, reset_s, decisions, ep = 1, time.perf_counter() - t0, 0, 0
+    while oenv.env_steps < steps:
+        _, _, term, trunc, _ = oenv.step(int(rng.integers(oenv.n_actions)))
+        decisions += 1
+        if term or trunc:
+            ep += 1
+            t1 = time.perf_counter()
+            oenv.reset(seed=seed + ep)
+            resets, reset_s = resets + 1, reset_s + time.perf_counter() - t1
+    dt = time.perf_counter() - t0
+    stock_sps, option_sps = n / stock_dt, oenv.env_steps / dt
+    return {
+        "task": task, "stock_crafter_steps_per_s": stock_sps, "option_env_steps_per_s": option_sps,
+        "ratio": option_sps / stock_sps,
+        "stock_episodes": stock_resets, "stock_reset_s_each": stock_reset_s / stock_resets,
+        "option_episodes": resets, "option_reset_s_each": reset_s / resets,
+        "ratio_without_resets": (oenv.env_steps / (dt - reset_s)) / (n / (stock_dt - stock_reset_s)),
+        "option_decisions_per_s": decisions / dt,
+    }
+
+
+def bench(task: str, steps: int = 20000, seed: int = 0) -> dict:
+    """The benchmark of ``task``'s environment."""
+    from llmhrl.envs import task_env
+
+    return (bench_crafter if task_env(task) == "crafter" else bench_option_env)(task, steps, seed)

@@ -20,8 +20,9 @@ Policy = Callable[[dict, object], int]  # (observation, option env) -> skill ind
 
 
 def run_episodes(env, policy: Policy, episodes: int, seed: int = 0) -> dict:
-    successes, returns, decisions = [], [], []
+    successes, returns, decisions, summaries = [], [], [], []
     steps0 = env.env_steps
+    task = env.unwrapped
     for ep in range(episodes):
         obs, _ = env.reset(seed=EVAL_SEED_BASE + seed * 10_000 + ep)
         total, done = 0.0, False
@@ -32,13 +33,18 @@ def run_episodes(env, policy: Policy, episodes: int, seed: int = 0) -> dict:
         successes.append(info["success"])
         returns.append(total)
         decisions.append(env.decisions)
-    return {
+        if hasattr(task, "episode_summary"):  # e.g. Crafter's achievements of the episode
+            summaries.append(task.episode_summary())
+    result = {
         "success_rate": float(np.mean(successes)),
         "mean_return": float(np.mean(returns)),
         "mean_decisions": float(np.mean(decisions)),
         "episodes": episodes,
         "env_steps": int(env.env_steps - steps0),
     }
+    if summaries:  # the environment's own benchmark metrics (Crafter's achievement score)
+        result.update(type(task).summarize(summaries))
+    return result
 
 
 def learned_policy(learner, greedy: bool, seed: int) -> Policy:

@@ -14,8 +14,6 @@ same state into text for the prior.
 from __future__ import annotations
 
 import re
-from typing import Any
-
 import gymnasium as gym
 import numpy as np
 from crafter import constants, objects
@@ -156,6 +154,19 @@ class CrafterTaskEnv(gym.Env):
     def render(self) -> np.ndarray:
         return self.game.image()
 
+    # -- Crafter's benchmark metric ------------------------------------------------------
+    def episode_summary(self) -> list[str]:
+        """The achievements unlocked in the episode so far."""
+        return sorted(a for a, n in self.achievements.items() if n > 0)
+
+    @staticmethod
+    def summarize(summaries: list[list[str]]) -> dict:
+        """Crafter's achievement score over episodes (Hafner 2021): the geometric mean
+        ``exp(mean_i ln(1 + s_i)) - 1`` of the success rates s_i (in %) of all 22 achievements."""
+        return {"crafter_score": achievement_score(summaries),
+                "achievement_rates": {a: 100.0 * float(np.mean([a in s for s in summaries]))
+                                      for a in constants.achievements}}
+
     # -- helpers for the oracle ----------------------------------------------------------
     def _wood_plan(self, pickaxes: tuple[str, ...]) -> str | None:
         """The next step towards a table and ``pickaxes`` (in order), or None when all are made."""
@@ -203,8 +214,8 @@ class MakeStonePickaxeEnv(CrafterTaskEnv):
         return self._wood_plan(("wood_pickaxe", "stone_pickaxe")) or "make stone pickaxe"
 
 
-def stock_env(seed: int = 0) -> Any:
-    """crafter's own ``Env`` (renders every step): the baseline of the speed benchmark."""
-    import crafter
+def achievement_score(summaries: list[list[str]]) -> float:
+    """Crafter's score, in %: geometric mean of (1 + success rate in %) over achievements, - 1."""
+    rates = np.array([100.0 * np.mean([a in s for s in summaries]) for a in constants.achievements])
+    return float(np.exp(np.mean(np.log(1.0 + rates))) - 1.0)
 
-    return crafter.Env(seed=seed)

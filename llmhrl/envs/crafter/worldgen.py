@@ -2,19 +2,20 @@
 
 ``crafter.worldgen.generate_world`` calls opensimplex's pure-Python ``noise3d`` five to twelve
 times per cell, one cell at a time: about 0.2 s per reset here, which dominates training with
-short episodes. This module runs the same generator (the same rules, thresholds, cell order
-and draws from the world's random state) with every noise field evaluated over the map in
-numpy, from the same permutation tables:
+short episodes. This module applies the same rules and thresholds to whole-map numpy arrays:
+every noise field is evaluated over the cells that reach its test, from the same permutation
+tables,
 
     noise(p) = sum over lattice vertices v of max(0, 2 - |p - v|^2)^4 * <g(v), p - v> / 103
 
-summed over the vertices around ``p`` that can contribute. opensimplex's branchy code leaves out
-a few vertices of tiny weight, so the values agree to about 1e-4 (measured: 7e-5 at most). Where
-a threshold falls in between, a cell comes out differently, and from there on the world's
-random draws fall on other cells: a world of a given seed is another sample of the same
-distribution as crafter's (``tests/test_crafter.py`` compares the two generators' statistics),
-not the same map. Reset takes about a third of crafter's time; seeded worlds are exactly
-reproducible. ``fast_worldgen: false`` in ``conf/env/crafter.yaml`` uses crafter's own.
+summed over the vertices around ``p`` that can contribute (opensimplex's branchy code leaves
+out a few vertices of tiny weight; the values agree to about 1e-4, 7e-5 at most measured), and
+each random test of a cell (coal, iron, diamond, tree, cow, zombie, skeleton) gets its own
+uniform draw from the world's random state, where crafter draws them one after the other. A
+world of a given seed is therefore another sample of the same distribution as crafter's, not
+the same map (``tests/test_crafter.py`` compares the two generators' statistics); the same seed
+always gives the same world. ``fast_worldgen: false`` in ``conf/env/crafter.yaml`` uses
+crafter's own generator.
 """
 
 from __future__ import annotations
@@ -50,7 +51,7 @@ class Noise3:
         zsb = np.floor(z + so).astype(np.int64)
         perm, gi = self.perm, self.grad_index
         value = np.zeros_like(x)
-        for i, j, k in _OFFSETS:
+        for i, j, k in _OFFSETS:  # a loop of whole-array operations beats one [K, N] block
             xv, yv, zv = xsb + i, ysb + j, zsb + k
             sq = (xv + yv + zv) * SQUISH_CONSTANT_3D
             dx, dy, dz = x - (xv + sq), y - (yv + sq), z - (zv + sq)
@@ -75,7 +76,7 @@ def _field(noise, x, y, z, sizes, normalize=True):
 
 
 def generate_world(world, player) -> None:
-    """Fill ``world`` like ``crafter.worldgen.generate_world`` (materials, then creatures)."""
+    """Fill ``world`` by crafter's rules (materials, then creatures), vectorized."""
     noise = Noise3(world.random.randint(0, 2**31 - 1))
     w, h = world.area
     X, Y = np.meshgrid(np.arange(w, dtype=np.float64), np.arange(h, dtype=np.float64), indexing="ij")
@@ -88,67 +89,53 @@ def generate_world(world, player) -> None:
     water = water - 2 * start
     mountain = _field(noise, X, Y, 0, {15: 1, 5: 0.3})
     mountain = mountain - (4 * start + 0.3 * water)
-    cave = _field(noise, X, Y, 6, 7)
-    tunnel_h = _field(noise, 2 * X, Y / 5, 7, 3)
-    tunnel_v = _field(noise, X / 5, 2 * Y, 7, 3)
-    coal = _field(noise, X, Y, 1, 8)
-    iron = _field(noise, X, Y, 2, 6)
-    lava = _field(noise, X, Y, 6, 5)
-    sand = _field(noise, X, Y, 4, 9)
-    tree = _field(noise, X, Y, 5, 7)
 
-    uniform = world.random.uniform
+    def field(mask, z, sizes, sx=1.0, sy=1.0):
+        """A noise field evaluated only where ``mask`` (elsewhere -inf: never above a threshold)."""
+        out = np.full((w, h), -np.inf)
+        out[mask] = _field(noise, X[mask] * sx if sx != 1 else X[mask],
+                           Y[mask] * sy if sy != 1 else Y[mask], z, sizes)
+        return out
+
+    grass = start > 0.5
+    hill = ~grass & (mountain > 0.15)
+    low = ~grass & ~hill
+    # one independent draw per decision and cell, from the world's random state
+    u_coal, u_iron, u_diamond, u_tree = (world.random.uniform(size=(w, h)) for _ in range(4))
+    cave = hill & (field(hill, 6, 7) > 0.15) & (mountain > 0.3)
+    rest = hill & ~cave
+    tunnel = rest & ((field(rest, 7, 3, 2.0, 1 / 5) > 0.4) | (field(rest, 7, 3, 1 / 5, 2.0) > 0.4))
+    rest &= ~tunnel
+    coal = rest & (field(rest, 1, 8) > 0) & (u_coal > 0.85)
+    rest &= ~coal
+    iron = rest & (field(rest, 2, 6) > 0.4) & (u_iron > 0.75)
+    rest &= ~iron
+    diamond = rest & (mountain > 0.18) & (u_diamond > 0.994)
+    rest &= ~diamond
+    lava = rest & (mountain > 0.3) & (field(rest, 6, 5) > 0.35)
+    stone = rest & ~lava
+    band = low & (0.25 < water) & (water <= 0.35)
+    sand = band & (field(band, 4, 9) > -0.2)
+    lake = low & ~sand & (0.3 < water)
+    land = low & ~sand & ~lake
+    tree = land & (field(land, 5, 7) > 0) & (u_tree > 0.8)
+
     ids = world._mat_ids
-    mat = np.empty((w, h), dtype=np.uint8)
-    tunnels = np.zeros((w, h), dtype=bool)
-    # The same decisions as crafter's _set_material, cell by cell in its order, so that the
-    # world's random state is drawn exactly as often and where crafter draws it.
-    lists = [a.tolist() for a in (start, water, mountain, cave, tunnel_h, tunnel_v, coal, iron, lava, sand, tree)]
-    GRASS, PATH, COAL, IRON, DIAMOND, LAVA, STONE, SAND, WATER, TREE = (
-        ids[n] for n in ("grass", "path", "coal", "iron", "diamond", "lava", "stone", "sand", "water", "tree"))
-    for x in range(w):
-        rows = [a[x] for a in lists]
-        for y in range(h):
-            s, wa, mo, ca, th, tv, co, ir, la, sa, tr = (r[y] for r in rows)
-            if s > 0.5:
-                m = GRASS
-            elif mo > 0.15:
-                if ca > 0.15 and mo > 0.3:
-                    m = PATH
-                elif th > 0.4 or tv > 0.4:
-                    m = PATH
-                    tunnels[x, y] = True
-                elif co > 0 and uniform() > 0.85:
-                    m = COAL
-                elif ir > 0.4 and uniform() > 0.75:
-                    m = IRON
-                elif mo > 0.18 and uniform() > 0.994:
-                    m = DIAMOND
-                elif mo > 0.3 and la > 0.35:
-                    m = LAVA
-                else:
-                    m = STONE
-            elif 0.25 < wa <= 0.35 and sa > -0.2:
-                m = SAND
-            elif 0.3 < wa:
-                m = WATER
-            elif tr > 0 and uniform() > 0.8:
-                m = TREE
-            else:
-                m = GRASS
-            mat[x, y] = m
+    mat = np.full((w, h), ids["grass"], dtype=np.uint8)  # grass and grassland without trees
+    for mask, name in ((cave | tunnel, "path"), (coal, "coal"), (iron, "iron"), (diamond, "diamond"),
+                       (lava, "lava"), (stone, "stone"), (sand, "sand"), (lake, "water"), (tree, "tree")):
+        mat[mask] = ids[name]
     world._mat_map[:, :] = mat
 
-    walkable = {ids[n] for n in constants.walkable}
-    d = dist.tolist()
-    for x in range(w):
-        for y in range(h):
-            m = int(mat[x, y])
-            if m not in walkable:
-                continue
-            if d[x][y] > 3 and m == GRASS and uniform() > 0.985:
-                world.add(objects.Cow(world, (x, y)))
-            elif d[x][y] > 10 and uniform() > 0.993:
-                world.add(objects.Zombie(world, (x, y), player))
-            elif m == PATH and tunnels[x, y] and uniform() > 0.95:
-                world.add(objects.Skeleton(world, (x, y), player))
+    # creatures, as crafter's _set_object: cows on grass away from the player, zombies further
+    # out, skeletons in tunnels
+    walk = np.isin(mat, [ids[n] for n in constants.walkable])
+    u_cow, u_zombie, u_skeleton = (world.random.uniform(size=(w, h)) for _ in range(3))
+    cow = walk & (dist > 3) & (mat == ids["grass"]) & (u_cow > 0.985)
+    zombie = walk & ~cow & (dist > 10) & (u_zombie > 0.993)
+    skeleton = walk & ~cow & ~zombie & (mat == ids["path"]) & tunnel & (u_skeleton > 0.95)
+    for mask, make in ((cow, lambda p: objects.Cow(world, p)),
+                       (zombie, lambda p: objects.Zombie(world, p, player)),
+                       (skeleton, lambda p: objects.Skeleton(world, p, player))):
+        for x, y in zip(*np.nonzero(mask)):
+            world.add(make((int(x), int(y))))
