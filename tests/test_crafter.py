@@ -220,3 +220,22 @@ def test_achievement_score_formula():
     # one achievement in half of the episodes: exp(ln(51) / 22) - 1
     expected = float(np.exp(np.log(51.0) / len(constants.achievements)) - 1)
     assert abs(achievement_score([["collect_wood"], []]) - expected) < 1e-9
+
+
+def test_place_stone_never_walks_into_lava(tiny_cfg):
+    env = _env(tiny_cfg)
+    env.reset(seed=4)
+    task = env.unwrapped
+    world, player = task.world, task.player
+    _clear_around(world, player)
+    x, y = (int(v) for v in player.pos)
+    fx, fy = player.facing
+    for cell in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+        world[cell] = "lava"  # lava takes stone, but a move towards it walks in: death
+    world[(x + fx, y + fy)] = "tree"  # the faced cell takes no stone
+    world[(x - fx, y - fy)] = "water"  # behind: takes stone, and a move towards it only turns
+    task.player.inventory.update(stone=1)
+    status, _ = _run_skill(env, "place stone")
+    assert status == "success" and task.player.health > 0
+    assert tuple(int(v) for v in player.pos) == (x, y)
+    assert world[(x - fx, y - fy)][0] == "stone"

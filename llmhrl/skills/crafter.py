@@ -32,6 +32,7 @@ MOVES = {(-1, 0): ACTIONS["move_left"], (1, 0): ACTIONS["move_right"],
          (0, -1): ACTIONS["move_up"], (0, 1): ACTIONS["move_down"]}
 DIRS = tuple(MOVES)
 SAFE = frozenset(("grass", "sand", "path"))  # walkable for a plan (the player could enter lava)
+ENTERABLE = frozenset(constants.walkable) | {"lava"}  # where a move takes the player
 
 
 def _grid(world, names) -> np.ndarray:
@@ -236,9 +237,9 @@ class Place(CrafterSkill):
             one, two = (px + d[0], py + d[1]), (px + 2 * d[0], py + 2 * d[1])
             if self._free(env, one, (px, py)) and self._takes(env, two):
                 return MOVES[d]
-        for d in DIRS:  # a blocked move turns the agent: face a cell that takes it
-            one = (px + d[0], py + d[1])
-            if self._takes(env, one) and not self._free(env, one, (px, py)):
+        for d in DIRS:  # a move the player cannot make turns it: face water that takes it
+            one = (px + d[0], py + d[1])  # (never lava: the player would walk in)
+            if self._takes(env, one) and env.world[one][0] not in ENTERABLE:
                 return MOVES[d]
         for d in DIRS:  # nothing nearby takes it: move on and look again
             if self._free(env, (px + d[0], py + d[1]), (px, py)):
