@@ -1,14 +1,17 @@
-"""Every task: registered, seeded (same seed, same episode), and solvable by its oracle plan."""
+"""Every MiniGrid task: registered, seeded (same seed, same episode), solvable by its oracle
+plan (Crafter's tasks: tests/test_crafter.py)."""
 
 import numpy as np
 import pytest
 
-from llmhrl.envs import TASKS, make_task
+from llmhrl.envs import TASKS, make_task, task_env
 from llmhrl.skills.minigrid import minigrid_skills
 from llmhrl.skills.option_env import OptionEnv
 
+MINIGRID = sorted(t for t in TASKS if task_env(t) == "minigrid")
 
-@pytest.mark.parametrize("task", sorted(TASKS))
+
+@pytest.mark.parametrize("task", MINIGRID)
 def test_same_seed_same_episode(task):
     a, b = make_task(task), make_task(task)
     rng = np.random.default_rng(0)
@@ -24,7 +27,7 @@ def test_same_seed_same_episode(task):
             assert np.array_equal(ra[0]["image"], rb[0]["image"]) and ra[1:4] == rb[1:4]
 
 
-@pytest.mark.parametrize("task", sorted(TASKS))
+@pytest.mark.parametrize("task", MINIGRID)
 def test_seeds_differ_and_grid_is_full(task):
     env = make_task(task)
     goals = {env.reset(seed=s)[1]["goal"] for s in range(10)}
@@ -34,7 +37,7 @@ def test_seeds_differ_and_grid_is_full(task):
     assert (obs["image"][..., 0] == 10).sum() == 1  # the agent is in the grid
 
 
-@pytest.mark.parametrize("task", sorted(TASKS))
+@pytest.mark.parametrize("task", MINIGRID)
 def test_oracle_plan_solves_every_layout(task):
     env = OptionEnv(make_task(task), minigrid_skills())
     for seed in range(40):
@@ -70,7 +73,7 @@ def test_defective_keys_do_not_open_the_door():
         assert u.door.is_locked
 
 
-@pytest.mark.parametrize("task", sorted(TASKS))
+@pytest.mark.parametrize("task", MINIGRID)
 def test_fast_grid_encoding_matches_minigrid(task):
     env = OptionEnv(make_task(task), minigrid_skills())
     rng = np.random.default_rng(1)

@@ -13,7 +13,6 @@ same state into text for the prior.
 
 from __future__ import annotations
 
-import re
 import gymnasium as gym
 import numpy as np
 from crafter import constants, objects
@@ -21,6 +20,7 @@ from gymnasium import spaces
 
 from llmhrl.envs.crafter.caption import caption
 from llmhrl.envs.crafter.game import Game
+from llmhrl.envs.text import tokenize as tokenize_text
 
 MATERIALS = (None, *constants.materials)  # crafter's material ids (0 = outside the world)
 MAT_ID = {m: i for i, m in enumerate(MATERIALS)}
@@ -36,15 +36,10 @@ GOAL_VOCAB: tuple[str, ...] = (
     "iron", "sleep",
 )
 GOAL_TOKENS = 8
-_WORD = re.compile(r"[a-z]+")
 
 
 def tokenize(text: str, length: int = GOAL_TOKENS) -> np.ndarray:
-    index = {w: i for i, w in enumerate(GOAL_VOCAB)}
-    ids = [index.get(w, 1) for w in _WORD.findall(text.lower())][:length]
-    out = np.zeros(length, dtype=np.int64)
-    out[: len(ids)] = ids
-    return out
+    return tokenize_text(text, GOAL_VOCAB, length)
 
 
 class CrafterTaskEnv(gym.Env):

@@ -8,7 +8,6 @@ reported separately, since MiniGrid's grid encoding does not show it.
 
 from __future__ import annotations
 
-import re
 from typing import Any
 
 import numpy as np
@@ -17,6 +16,8 @@ from minigrid.core.constants import COLOR_NAMES, COLOR_TO_IDX, OBJECT_TO_IDX
 from minigrid.core.mission import MissionSpace
 from minigrid.core.world_object import Door, Key
 from minigrid.minigrid_env import MiniGridEnv
+
+from llmhrl.envs.text import tokenize
 
 GRID_SIZE = 13
 OBJECT_TYPES = ("ball", "box", "key")
@@ -30,16 +31,11 @@ GOAL_VOCAB: tuple[str, ...] = (
 )
 GOAL_TOKENS = 24
 IMAGE_HIGH = np.array([max(OBJECT_TO_IDX.values()), max(COLOR_TO_IDX.values()), 3], dtype=np.uint8)
-_WORD = re.compile(r"[a-z]+")
 
 
 def tokenize_goal(text: str, length: int = GOAL_TOKENS) -> np.ndarray:
     """Goal text -> fixed-length int array over :data:`GOAL_VOCAB` (0 pads, 1 is unknown)."""
-    index = {w: i for i, w in enumerate(GOAL_VOCAB)}
-    ids = [index.get(w, 1) for w in _WORD.findall(text.lower())][:length]
-    out = np.zeros(length, dtype=np.int64)
-    out[: len(ids)] = ids
-    return out
+    return tokenize(text, GOAL_VOCAB, length)
 
 
 class CheckedKey(Key):
