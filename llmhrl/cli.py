@@ -227,7 +227,7 @@ def plot(
         if not cfgs:
             return None
         prior = cfgs[0]["prior"]
-        overrides = [f"env={cfgs[0]['env']['name']}", f"task={task}", f"prior={prior['name']}"] + [
+        overrides = [f"env={cfgs[0].get('env', {}).get('name', 'minigrid')}", f"task={task}", f"prior={prior['name']}"] + [
             f"prior.{k}={v}" for k, v in prior.items()
             if k != "name" and not isinstance(v, (dict, list)) and v is not None]
         tag = "_".join(str(x) for x in (prior["name"], prior.get("model"), prior.get("error_rate")) if x is not None)
