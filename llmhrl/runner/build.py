@@ -52,7 +52,8 @@ def option_env(cfg: DictConfig, shaped: bool = True) -> OptionEnv:
     """The option env of the config's task; with the shaped baseline's sub-task rewards during
     training (``shaped=False`` for evaluation, which scores the task's own reward)."""
     max_decisions = cfg.task.get("max_decisions") or cfg.env.max_decisions  # a task may need more
-    env = make_task(cfg.task.name, **OmegaConf.to_container(cfg.env.get("game") or {}))
+    game = cfg.env.get("game")  # the env family's game knobs (Crafter's easier variant)
+    env = make_task(cfg.task.name, **(OmegaConf.to_container(game) if game is not None else {}))
     bonus = float(cfg.method.get("shaping_reward", 0.0) or 0.0)
     if shaped and bonus:
         from llmhrl.envs.shaping import SubtaskShaping
