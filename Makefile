@@ -14,7 +14,23 @@ BIN := $(VENV)/bin
 PRIOR ?=
 ARGS ?=
 SUFFIX := $(if $(FAST),_fast,)
-FIGS ?= fig_minigrid fig_crafter   # one sweep preset per figure of the paper (conf/experiment/)
+# one sweep preset per figure of the paper (conf/experiment/)
+FIGS ?= fig_minigrid fig_crafter
+
+install:
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install --upgrade "pip<27"
+	$(BIN)/pip install -e ".[dev]"
+
+test:
+	$(BIN)/python -m pytest -q
+
+test-fast:
+	$(BIN)/python -m pytest -q -m "not slow"
+
+bench:
+	$(BIN)/python experiments/bench_option_env.py
+	$(BIN)/llmhrl bench --task make_stone_pickaxe
 
 reproduce-figures:
 	@for fig in $(FIGS); do exp=$${fig}$(SUFFIX); \
