@@ -20,13 +20,19 @@ def _env(tiny_cfg, task="make_stone_pickaxe", *extra):
     return build.option_env(cfg)
 
 
-def _clear_around(world, player, radius=6):
-    """Grass around the player and no creature near it: a known state to build on."""
+def _known_state(tiny_cfg, seed, radius=6):
+    """An env reset to ``seed`` with grass around the player and no creature near it, to build
+    a known state on: (option env, task, world, player, player's x, y)."""
+    env = _env(tiny_cfg)
+    env.reset(seed=seed)
+    task = env.unwrapped
+    world, player = task.world, task.player
     x, y = (int(v) for v in player.pos)
     for obj in world.objects:
         if obj is not player and abs(obj.pos[0] - x) <= radius and abs(obj.pos[1] - y) <= radius:
             world.remove(obj)
     world._mat_map[x - radius:x + radius + 1, y - radius:y + radius + 1] = world._mat_ids["grass"]
+    return env, task, world, player, x, y
 
 
 def test_same_seed_same_episode(tiny_cfg):
@@ -56,9 +62,8 @@ def test_game_steps_like_crafter():
     game = Game(life_rate=1.0, zombie_rate=1.0, skeleton_rate=1.0, fast_worldgen=False, length=10000)
     stock = crafter.Env(seed=3)
     # crafter picks the creature to despawn from a set (memory order); give the stock env the
-    # same world-order choice, so both draw the same creature
-    stock.zombie_rate = stock.skeleton_rate = 1.0
-    stock._balance_object = types.MethodType(Game._balance_object, stock)
+    # same world order, so both draw the same creature
+    stock._balance_chunk = types.MethodType(Game._balance_chunk, stock)
     stock._obs = lambda: None  # crafter's night rendering draws from the world's random state
     game.reset(seed=3)
     stock.reset()
@@ -97,12 +102,7 @@ def test_numpy_worldgen_matches_crafter_statistics():
 
 
 def test_caption_of_a_known_state(tiny_cfg):
-    env = _env(tiny_cfg)
-    env.reset(seed=0)
-    task = env.unwrapped
-    world, player = task.world, task.player
-    _clear_around(world, player)
-    x, y = (int(v) for v in player.pos)
+    env, task, world, player, x, y = _known_state(tiny_cfg, seed=0)
     world[(x + 1, y)] = "tree"
     world[(x - 2, y)] = "water"
     world[(x, y + 2)] = "table"
@@ -223,12 +223,7 @@ def test_achievement_score_formula():
 
 
 def test_place_stone_never_walks_into_lava(tiny_cfg):
-    env = _env(tiny_cfg)
-    env.reset(seed=4)
-    task = env.unwrapped
-    world, player = task.world, task.player
-    _clear_around(world, player)
-    x, y = (int(v) for v in player.pos)
+    env, task, world, player, x, y = _known_state(tiny_cfg, seed=4)
     fx, fy = player.facing
     for cell in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
         world[cell] = "lava"  # lava takes stone, but a move towards it walks in: death

@@ -29,20 +29,26 @@ def bench_option_env(task: str, steps: int = 20000, seed: int = 0) -> dict:
             env.reset(seed=seed + ep)
     bare = n / (time.perf_counter() - t0)
 
-    oenv = OptionEnv(make_task(task), minigrid_skills())
+    option = _option_env_rate(OptionEnv(make_task(task), minigrid_skills()), rng, steps, seed)
+    return {"task": task, "bare_steps_per_s": bare, "option_env_steps_per_s": option["steps_per_s"],
+            "ratio": option["steps_per_s"] / bare, "option_decisions_per_s": option["decisions_per_s"]}
+
+
+def _option_env_rate(oenv: OptionEnv, rng, steps: int, seed: int) -> dict:
+    """Primitive steps/s of ``oenv`` under uniformly random skills, resets included (and timed)."""
+    t0 = time.perf_counter()
     oenv.reset(seed=seed)
-    ep, t0 = 0, time.perf_counter()
-    decisions = 0
+    resets, reset_s, decisions = 1, time.perf_counter() - t0, 0
     while oenv.env_steps < steps:
         _, _, term, trunc, _ = oenv.step(int(rng.integers(oenv.n_actions)))
         decisions += 1
         if term or trunc:
-            ep += 1
-            oenv.reset(seed=seed + ep)
+            t1 = time.perf_counter()
+            oenv.reset(seed=seed + resets)
+            resets, reset_s = resets + 1, reset_s + time.perf_counter() - t1
     dt = time.perf_counter() - t0
-    option = oenv.env_steps / dt
-    return {"task": task, "bare_steps_per_s": bare, "option_env_steps_per_s": option,
-            "ratio": option / bare, "option_decisions_per_s": decisions / dt}
+    return {"steps_per_s": oenv.env_steps / dt, "decisions_per_s": decisions / dt,
+            "episodes": resets, "reset_s": reset_s, "wall_s": dt, "steps": oenv.env_steps}
 
 
 def bench_crafter(task: str, steps: int = 20000, seed: int = 0) -> dict:
@@ -65,27 +71,16 @@ def bench_crafter(task: str, steps: int = 20000, seed: int = 0) -> dict:
     stock_dt = time.perf_counter() - t0
     stock_resets, stock_reset_s = resets, reset_s
 
-    oenv = OptionEnv(make_task(task), crafter_skills())
-    t0 = time.perf_counter()
-    oenv.reset(seed=seed)
-    resets, reset_s, decisions, ep = 1, time.perf_counter() - t0, 0, 0
-    while oenv.env_steps < steps:
-        _, _, term, trunc, _ = oenv.step(int(rng.integers(oenv.n_actions)))
-        decisions += 1
-        if term or trunc:
-            ep += 1
-            t1 = time.perf_counter()
-            oenv.reset(seed=seed + ep)
-            resets, reset_s = resets + 1, reset_s + time.perf_counter() - t1
-    dt = time.perf_counter() - t0
-    stock_sps, option_sps = n / stock_dt, oenv.env_steps / dt
+    o = _option_env_rate(OptionEnv(make_task(task), crafter_skills()), rng, steps, seed)
+    stock_sps = n / stock_dt
     return {
-        "task": task, "stock_crafter_steps_per_s": stock_sps, "option_env_steps_per_s": option_sps,
-        "ratio": option_sps / stock_sps,
+        "task": task, "stock_crafter_steps_per_s": stock_sps, "option_env_steps_per_s": o["steps_per_s"],
+        "ratio": o["steps_per_s"] / stock_sps,
         "stock_episodes": stock_resets, "stock_reset_s_each": stock_reset_s / stock_resets,
-        "option_episodes": resets, "option_reset_s_each": reset_s / resets,
-        "ratio_without_resets": (oenv.env_steps / (dt - reset_s)) / (n / (stock_dt - stock_reset_s)),
-        "option_decisions_per_s": decisions / dt,
+        "option_episodes": o["episodes"], "option_reset_s_each": o["reset_s"] / o["episodes"],
+        "ratio_without_resets": (o["steps"] / (o["wall_s"] - o["reset_s"]))
+                                / (n / (stock_dt - stock_reset_s)),
+        "option_decisions_per_s": o["decisions_per_s"],
     }
 
 

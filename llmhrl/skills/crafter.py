@@ -42,7 +42,7 @@ def _grid(world, names) -> np.ndarray:
     return lut[world._mat_map]
 
 
-def bfs(world, start, goal: np.ndarray, player) -> list[tuple[int, int]] | None:
+def bfs(world, start, goal: np.ndarray) -> list[tuple[int, int]] | None:
     """Shortest path over safe, free cells from ``start`` to any cell where ``goal`` is True
     (``goal`` need not be walkable only at the end: the search stops on reaching it).
     Returns the cells after ``start`` (empty when ``start`` is a goal), or None."""
@@ -137,7 +137,7 @@ class CrafterSkill(Skill):
         if path and pos in path:  # moved along the plan: drop what is behind
             path = path[path.index(pos) + 1:]
         if not path or not goal[path[-1]] or not self._free(env, path[0], pos):
-            path = bfs(env.world, pos, goal, env.player)
+            path = bfs(env.world, pos, goal)
             if path is None:
                 return SkillStatus.FAILURE
             if not path:

@@ -77,7 +77,8 @@ class Game(crafter.Env):
                  zombie_rate: float = 1.0, skeleton_rate: float = 1.0, seed: int = 0,
                  fast_worldgen: bool = True):
         super().__init__(area=(area, area), length=length, seed=seed, reward=True)
-        self.life_rate, self.zombie_rate, self.skeleton_rate = life_rate, zombie_rate, skeleton_rate
+        self.life_rate = life_rate
+        self.rates = {objects.Zombie: zombie_rate, objects.Skeleton: skeleton_rate}
         self.generate = numpy_worldgen.generate_world if fast_worldgen else worldgen.generate_world
 
     @property
@@ -102,17 +103,16 @@ class Game(crafter.Env):
         self._world.reset(seed=hash((self._seed, self._episode)) % (2**31 - 1))
         self._update_time()
         self._player = EasyPlayer(self._world, center, self.life_rate)
-        self._last_health = self._player.health
         self._world.add(self._player)
-        self._unlocked = set()
         self.generate(self._world, self._player)
         for obj in self._world.objects:  # fewer dangers: thin the generated ones
-            rate = {objects.Zombie: self.zombie_rate, objects.Skeleton: self.skeleton_rate}.get(type(obj))
+            rate = self.rates.get(type(obj))
             if rate is not None and rate < 1 and self._world.random.uniform() >= rate:
                 self._world.remove(obj)
 
-    def step(self, action: int) -> tuple[float, bool]:
-        """One primitive step; returns (crafter's reward, done). No image, no semantic view."""
+    def step(self, action: int) -> bool:
+        """One primitive step of crafter's rules; returns whether the episode is over (death or
+        ``length``). No image, no semantic view, and no reward: the tasks define their own."""
         self._step += 1
         self._update_time()
         self._player.action = constants.actions[action]
@@ -120,65 +120,39 @@ class Game(crafter.Env):
         if self._step % 10 == 0:
             for chunk, objs in self._world.chunks.items():
                 self._balance_chunk(chunk, objs)
-        reward = (self._player.health - self._last_health) / 10
-        self._last_health = self._player.health
-        unlocked = {name for name, count in self._player.achievements.items()
-                    if count > 0 and name not in self._unlocked}
-        if unlocked:
-            self._unlocked |= unlocked
-            reward += 1.0
-        dead = self._player.health <= 0
-        over = self._length and self._step >= self._length
-        return reward, bool(dead or over)
+        return bool(self._player.health <= 0 or (self._length and self._step >= self._length))
 
     def _update_objects(self, reach: int) -> None:
         """crafter's update of every object within ``reach`` (Manhattan) of the player, in the
         world's object order, found through the object map instead of a distance per object."""
         world, player = self._world, self._player
         n_before = len(world._objects)  # objects added during this step wait for the next
-        player.update()  # the player is the world's first object
+        player.update()  # the player is the world's first object; it does not move after this
         px, py = int(player.pos[0]), int(player.pos[1])
         w, h = world.area
-        x0, y0 = max(0, px - reach + 1), max(0, py - reach + 1)
-        box = world._obj_map[x0:min(w, px + reach), y0:min(h, py + reach)]
-        ids = np.unique(box[box > 0]).tolist()
-        for i in ids:
+        box = world._obj_map[max(0, px - reach + 1):min(w, px + reach),
+                             max(0, py - reach + 1):min(h, py + reach)]
+        for i in np.unique(box[box > 0]).tolist():
             obj = world._objects[i] if i < n_before else None
             if obj is None or obj is player:
                 continue
-            if abs(int(obj.pos[0]) - int(player.pos[0])) + abs(int(obj.pos[1]) - int(player.pos[1])) < reach:
+            if abs(int(obj.pos[0]) - px) + abs(int(obj.pos[1]) - py) < reach:
                 obj.update()
+
+    def _balance_chunk(self, chunk, objs):
+        """crafter's creature balancing of a chunk, with the chunk's creatures in world order:
+        crafter passes a set, whose order follows memory addresses, and draws the creature to
+        despawn from it, so the same seed could despawn another creature in another process."""
+        obj_map = self._world._obj_map
+        ordered = sorted(objs, key=lambda o: int(obj_map[o.pos[0], o.pos[1]]))
+        crafter.Env._balance_chunk(self, chunk, ordered)
 
     def _balance_object(self, chunk, objs, cls, material, span_dist, despan_dist,
                         spawn_prob, despawn_prob, ctor, target_fn):
-        """crafter's spawning and despawning of one kind of creature in one chunk, with two
-        changes: spawning is scaled by the kind's rate, and the creature to despawn is drawn
-        from the creatures in world order. crafter draws it from a set, whose order follows
-        memory addresses, so the same seed could despawn another creature in another process."""
-        rate = {objects.Zombie: self.zombie_rate, objects.Skeleton: self.skeleton_rate}.get(cls, 1.0)
-        spawn_prob = spawn_prob * rate
-        xmin, xmax, ymin, ymax = chunk
-        random = self._world.random
-        obj_map = self._world._obj_map
-        creatures = sorted((obj for obj in objs if isinstance(obj, cls)),
-                           key=lambda o: int(obj_map[o.pos[0], o.pos[1]]))
-        mask = self._world.mask(*chunk, material)
-        target_min, target_max = target_fn(len(creatures), mask.sum())
-        if len(creatures) < int(target_min) and random.uniform() < spawn_prob:
-            xs = np.tile(np.arange(xmin, xmax)[:, None], [1, ymax - ymin])
-            ys = np.tile(np.arange(ymin, ymax)[None, :], [xmax - xmin, 1])
-            xs, ys = xs[mask], ys[mask]
-            i = random.randint(0, len(xs))
-            pos = np.array((xs[i], ys[i]))
-            empty = self._world[pos][1] is None
-            away = self._player.distance(pos) >= span_dist
-            if empty and away:
-                self._world.add(ctor(pos))
-        elif len(creatures) > int(target_max) and random.uniform() < despawn_prob:
-            obj = creatures[random.randint(0, len(creatures))]
-            away = self._player.distance(obj.pos) >= despan_dist
-            if away:
-                self._world.remove(obj)
+        """crafter's spawning of one kind of creature, scaled by the kind's rate."""
+        crafter.Env._balance_object(self, chunk, objs, cls, material, span_dist, despan_dist,
+                                    spawn_prob * self.rates.get(cls, 1.0), despawn_prob, ctor,
+                                    target_fn)
 
     def image(self, size: int = 64) -> np.ndarray:
         """crafter's own 64x64 RGB view of the current state (drawn on request only).

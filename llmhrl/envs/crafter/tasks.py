@@ -138,7 +138,7 @@ class CrafterTaskEnv(gym.Env):
         return self.observe(), {"goal": self.goal_text}
 
     def step(self, action: int):
-        _, over = self.game.step(int(action))
+        over = self.game.step(int(action))
         self.success = self.achievements[self.target] > 0
         dead = self.player.health <= 0
         terminated = self.success or dead

@@ -90,11 +90,10 @@ def generate_world(world, player) -> None:
     mountain = _field(noise, X, Y, 0, {15: 1, 5: 0.3})
     mountain = mountain - (4 * start + 0.3 * water)
 
-    def field(mask, z, sizes, sx=1.0, sy=1.0):
+    def field(mask, z, sizes, x=X, y=Y):
         """A noise field evaluated only where ``mask`` (elsewhere -inf: never above a threshold)."""
         out = np.full((w, h), -np.inf)
-        out[mask] = _field(noise, X[mask] * sx if sx != 1 else X[mask],
-                           Y[mask] * sy if sy != 1 else Y[mask], z, sizes)
+        out[mask] = _field(noise, x[mask], y[mask], z, sizes)
         return out
 
     grass = start > 0.5
@@ -104,7 +103,7 @@ def generate_world(world, player) -> None:
     u_coal, u_iron, u_diamond, u_tree = (world.random.uniform(size=(w, h)) for _ in range(4))
     cave = hill & (field(hill, 6, 7) > 0.15) & (mountain > 0.3)
     rest = hill & ~cave
-    tunnel = rest & ((field(rest, 7, 3, 2.0, 1 / 5) > 0.4) | (field(rest, 7, 3, 1 / 5, 2.0) > 0.4))
+    tunnel = rest & ((field(rest, 7, 3, 2 * X, Y / 5) > 0.4) | (field(rest, 7, 3, X / 5, 2 * Y) > 0.4))
     rest &= ~tunnel
     coal = rest & (field(rest, 1, 8) > 0) & (u_coal > 0.85)
     rest &= ~coal
