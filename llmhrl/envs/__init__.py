@@ -24,11 +24,13 @@ TASKS: dict[str, tuple[str, str]] = {
     "make_wood_pickaxe": ("llmhrl/CrafterMakeWoodPickaxe-v0", "llmhrl.envs.crafter.tasks:MakeWoodPickaxeEnv"),
     "get_stone": ("llmhrl/CrafterGetStone-v0", "llmhrl.envs.crafter.tasks:GetStoneEnv"),
     "make_stone_pickaxe": ("llmhrl/CrafterMakeStonePickaxe-v0", "llmhrl.envs.crafter.tasks:MakeStonePickaxeEnv"),
+    "battle": ("llmhrl/SkillHackBattle-v0", "llmhrl.envs.skillhack.tasks:BattleEnv"),
+    "frozen_lava_cross": ("llmhrl/SkillHackFrozenLavaCross-v0", "llmhrl.envs.skillhack.tasks:FrozenLavaCrossEnv"),
 }
 
 
 def task_env(name: str) -> str:
-    """The environment family of a task: ``minigrid`` or ``crafter``."""
+    """The environment family of a task: ``minigrid``, ``crafter`` or ``skillhack``."""
     return TASKS[name][1].split(".")[2]
 
 

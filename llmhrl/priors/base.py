@@ -21,7 +21,9 @@ class PriorQuery:
 
     ``state`` is the env's caption of the current state ("" where the env has none, as in
     MiniGrid, whose goal and trajectory say all). ``oracle`` is the task's correct next skill;
-    only the simulated prior may read it.
+    only the simulated prior may read it. ``done`` names the skills of ``traj`` by their
+    descriptions, for providers that track progress by skill (``traj`` may be the game's words
+    for what they did, as in SkillHack).
     """
 
     goal: str
@@ -29,6 +31,7 @@ class PriorQuery:
     skills: tuple[str, ...]
     oracle: str | None = None
     state: str = ""
+    done: tuple[str, ...] = ()
 
 
 @dataclass
@@ -73,14 +76,14 @@ class PriorProvider:
 
     def __init__(self) -> None:
         self.stats = PriorStats()
-        self._memo: dict[tuple[str, str, str, tuple[str, ...], str | None], np.ndarray] = {}
+        self._memo: dict[tuple, np.ndarray] = {}
 
     def answer(self, query: PriorQuery) -> np.ndarray:
         """``F``: one answer in [0, 1] per skill (1 = "Yes")."""
         self.stats.queries += 1
         self.stats.questions += len(query.skills)
         key = (query.goal, query.traj, query.state, query.skills,
-               query.oracle if self.needs_oracle else None)
+               query.oracle if self.needs_oracle else None, query.done)
         F = self._memo.get(key)
         if F is None:
             if not self.counts_requests:  # one model evaluation per decision

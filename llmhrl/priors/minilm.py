@@ -106,7 +106,7 @@ class MiniLMPrior(PriorProvider):
         steps, constraints = split_goal(query.goal)
         skills = [skill_phrase(s) for s in query.skills]
         S = self.embed(skills)
-        done = [d.strip() for d in query.traj.split(",") if d.strip()]
+        done = list(query.done) or [d.strip() for d in query.traj.split(",") if d.strip()]
         progress = 0
         if steps and done:
             C = self.embed(steps)

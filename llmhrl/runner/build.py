@@ -27,7 +27,12 @@ def skill_library(cfg: DictConfig):
         from llmhrl.skills.crafter import crafter_skills
 
         return crafter_skills(budget=cfg.env.skill_budget)
-    raise ConfigError(f"env={cfg.env.name} has no skill library yet; available: env=minigrid, env=crafter")
+    if cfg.env.name == "skillhack":
+        from llmhrl.skills.skillhack import skillhack_skills
+
+        return skillhack_skills(budget=cfg.env.skill_budget)
+    raise ConfigError(f"env={cfg.env.name} has no skill library; available: env=minigrid, env=crafter, "
+                      f"env=skillhack")
 
 
 def check(cfg: DictConfig) -> None:
@@ -181,7 +186,7 @@ def prior_query(provider: PriorProvider, env: OptionEnv, skills: tuple[str, ...]
     """The paper's question for every skill at ``env``'s current (goal, l_traj); the task's
     oracle sub-task is attached only for providers that read it (the simulated prior)."""
     oracle = env.unwrapped.oracle_subtask() if provider.needs_oracle else None
-    return PriorQuery(env.goal, env.l_traj, skills, oracle, env.state_text)
+    return PriorQuery(env.goal, env.l_traj, skills, oracle, env.state_text, env.done_skills)
 
 
 def prior_fn(provider: PriorProvider, skills: list[str]):
@@ -194,12 +199,48 @@ def prior_fn(provider: PriorProvider, skills: list[str]):
     return fn
 
 
+LEARNERS = ("ppo", "impala")
+
+
 def learner(cfg: DictConfig, env: OptionEnv) -> PPOLearner:
-    if cfg.learner.name != "ppo":
-        raise ConfigError(f"unknown learner {cfg.learner.name!r}; available: learner=ppo")
-    names = {f.name for f in fields(PPOConfig)}
-    pcfg = PPOConfig(**{k: v for k, v in cfg.learner.items() if k in names})
-    return PPOLearner(env.observation_spec(), env.n_actions, pcfg, env.skill_tokens(), env.vocab_size)
+    """The high-level learner: PPO, or the IMPALA-style learner (its actors are built by
+    :func:`collector`)."""
+    if cfg.learner.name == "ppo":
+        conf_cls, cls = PPOConfig, PPOLearner
+    elif cfg.learner.name == "impala":
+        from llmhrl.learners.impala import ImpalaConfig, ImpalaLearner
+
+        conf_cls, cls = ImpalaConfig, ImpalaLearner
+    else:
+        raise ConfigError(f"unknown learner {cfg.learner.name!r}; available: "
+                          + ", ".join(f"learner={n}" for n in LEARNERS))
+    names = {f.name for f in fields(conf_cls)}
+    lcfg = conf_cls(**{k: v for k, v in cfg.learner.items() if k in names})
+    return cls(env.observation_spec(), env.n_actions, lcfg, env.skill_tokens(), env.vocab_size)
+
+
+def collector(cfg: DictConfig, learner_, envs: list[OptionEnv] | None = None):
+    """Where rollouts come from: option envs stepped in this process (PPO) or the IMPALA
+    learner's actor processes, each building its own envs, network and prior from ``cfg``."""
+    from llmhrl.learners.rollout import Collector
+
+    if cfg.learner.name == "impala":
+        from llmhrl.learners.impala import ActorPool
+
+        container = OmegaConf.to_container(cfg, resolve=True)
+        return ActorPool(learner_, actor_parts, (container,), int(cfg.learner.num_actors), int(cfg.seed))
+    return Collector(envs, learner_, envs[0].n_actions, seed=cfg.seed)
+
+
+def actor_parts(container: dict):
+    """An IMPALA actor's own parts (runs in the actor process): its option envs, a network of
+    the learner's shape, and the prior function with its provider (None for methods without)."""
+    cfg = OmegaConf.create(container)
+    envs = [option_env(cfg) for _ in range(int(cfg.learner.num_envs))]
+    learner_ = learner(cfg, envs[0])
+    provider = prior_provider(cfg) if cfg.method.use_prior else None
+    fn = prior_fn(provider, envs[0].library.descriptions) if provider is not None else None
+    return envs, learner_, fn, provider
 
 
 def threads(setting) -> int:

@@ -20,7 +20,6 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from llmhrl.learners.rollout import Collector
 from llmhrl.learners.schedules import lambda_at
 from llmhrl.priors.llm import PriorUnavailable
 from llmhrl.runner import build, resolvers  # noqa: F401  (config resolvers)
@@ -60,12 +59,13 @@ def _train(cfg: DictConfig, out: Path) -> dict:
     if not cfg.method.get("learns", True):
         return run_fixed(cfg, out)
 
-    envs = [build.option_env(cfg) for _ in range(cfg.learner.num_envs)]
+    async_actors = cfg.learner.name == "impala"  # actors build their own envs and prior
+    envs = [build.option_env(cfg) for _ in range(1 if async_actors else cfg.learner.num_envs)]
     skills = envs[0].library.descriptions
     learner = build.learner(cfg, envs[0])
     provider = build.prior_provider(cfg) if cfg.method.use_prior else None
-    prior_fn = build.prior_fn(provider, skills) if provider else None
-    collector = Collector(envs, learner, envs[0].n_actions, seed=cfg.seed)
+    prior_fn = build.prior_fn(provider, skills) if provider and not async_actors else None
+    collector = build.collector(cfg, learner, None if async_actors else envs)
     gen = torch.Generator().manual_seed(cfg.seed)
     budget = int(cfg.train.env_steps)
     iteration, hl_steps, episodes = 0, 0, 0
@@ -105,6 +105,8 @@ def _train(cfg: DictConfig, out: Path) -> dict:
         raise PriorUnavailable(f"{e}\nThe run stopped: the prior could not answer; {where}. Fix the "
                                f"cause and rerun the same command to resume (prior.on_failure=skip "
                                f"trains on without the prior instead).") from None
+    finally:
+        _close(collector)
     bar.close()
 
     result = evaluate(build.option_env(cfg, shaped=False), learner, cfg.eval.episodes, cfg.eval.greedy, cfg.seed)
@@ -112,6 +114,12 @@ def _train(cfg: DictConfig, out: Path) -> dict:
     logger.log({f"eval/{k}": v for k, v in result.items() if isinstance(v, (int, float))})
     logger.finish()
     return result
+
+
+def _close(collector) -> None:
+    close = getattr(collector, "close", None)  # actor processes of the IMPALA learner
+    if close is not None:
+        close()
 
 
 def run_fixed(cfg: DictConfig, out: Path) -> dict:
@@ -163,7 +171,7 @@ def _loop(cfg, collector, learner, provider, prior_fn, gen, budget, logger, bar,
             "train_return": float(np.mean([e["return"] for e in done_eps])) if done_eps else None,
             "lambda": lam,
             "prior": prior_name,
-            **(provider.stats.as_metrics() if provider else {"prior_queries": 0}),
+            **_prior_metrics(collector, provider),
             "steps_per_s": (collector.env_steps - steps0) / dt,
             **losses,
         }
@@ -175,6 +183,13 @@ def _loop(cfg, collector, learner, provider, prior_fn, gen, budget, logger, bar,
                         lam=f"{lam:.2f}")
         if iteration % cfg.train.checkpoint_every == 0 or collector.env_steps >= budget:
             save_checkpoint(ckpt_path, learner, collector, gen, iteration, hl_steps, episodes, provider)
+
+
+def _prior_metrics(collector, provider) -> dict:
+    if provider is None:
+        return {"prior_queries": 0}
+    own = getattr(collector, "prior_metrics", None)  # counted in the IMPALA actors
+    return own() if own is not None else provider.stats.as_metrics()
 
 
 def save_checkpoint(path, learner, collector, gen, iteration, hl_steps, episodes, provider):

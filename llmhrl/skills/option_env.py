@@ -41,6 +41,7 @@ class OptionEnv:
         self.gamma, self.max_decisions, self.traj_len = gamma, max_decisions, traj_len
         self.env_steps = 0  # primitive steps over the env's lifetime: the figures' x-axis
         self.traj: list[int] = []
+        self.traj_words: list[str] = []  # what each skill of traj did, in words
         self.decisions = 0
         self._obs: dict[str, np.ndarray] | None = None
         # An env with observe() can skip encoding the observations inside an option.
@@ -66,7 +67,14 @@ class OptionEnv:
 
     @property
     def l_traj(self) -> str:
-        return format_traj(self.library.descriptions[i] for i in self.traj)
+        """The last skills completed, each as its description or, where the skill reports
+        one, its outcome in the game's words ("picked up a silver saber")."""
+        return format_traj(self.traj_words)
+
+    @property
+    def done_skills(self) -> tuple[str, ...]:
+        """Descriptions of the skills of ``l_traj``."""
+        return tuple(self.library.descriptions[i] for i in self.traj)
 
     def skill_tokens(self, length: int = 3) -> np.ndarray:
         """[n_skills, length] token ids of the skill descriptions, in the goal's vocabulary, so a
@@ -128,7 +136,7 @@ class OptionEnv:
 
     def reset(self, seed: int | None = None) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         obs, info = self.env.reset(seed=seed)
-        self.traj, self.decisions = [], 0
+        self.traj, self.traj_words, self.decisions = [], [], 0
         self._obs = obs
         return self._observe(obs), {"goal": self.goal, "l_traj": ""}
 
@@ -149,6 +157,8 @@ class OptionEnv:
         self.decisions += 1
         if status is SkillStatus.SUCCESS:
             self.traj = (self.traj + [int(action)])[-self.traj_len :]
+            words = getattr(skill, "outcome", None) or skill.description
+            self.traj_words = (self.traj_words + [words])[-self.traj_len :]
         if self.decisions >= self.max_decisions and not terminated:
             truncated = True
         info = {

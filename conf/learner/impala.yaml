@@ -1,0 +1,21 @@
+# IMPALA-style learner on TorchRL (paper Sec. 4.2): asynchronous actor processes, V-trace.
+# The network is PPO's (same fields); each actor runs num_envs option envs.
+name: impala
+lr: 0.0005            # Adam learning rate
+num_actors: 2         # actor processes; the policy lag is num_actors - 1 updates
+num_envs: 8           # option environments per actor
+rollout_len: 16       # high-level steps per env per rollout
+epochs: 2             # passes over each rollout (V-trace targets computed once, before them)
+minibatches: 2        # gradient steps per pass
+normalize_advantage: true  # per rollout, as PPO does (sparse task rewards give tiny advantages)
+gamma: 0.99           # per primitive step; an option of k steps discounts by gamma**k
+rho_thresh: 1.0       # V-trace rho-bar (clips the importance ratio of the TD error)
+c_thresh: 1.0         # V-trace c-bar (clips the trace)
+entropy_coeff: 0.01   # entropy bonus
+critic_coeff: 0.5     # value-loss weight
+max_grad_norm: 0.5    # gradient clipping
+hidden: 256           # MLP width
+embed_dim: 8          # embedding size of every observation symbol
+word_dim: 16          # word embedding shared by goal tokens and skill descriptions
+skill_head: true      # score each skill from its description (false: one output per skill)
+head_hidden: 64       # width of the per-skill scoring MLP

@@ -1,0 +1,5 @@
+# SkillHack FrozenLavaCross: PickUp the wand of cold or frost horn, freeze a bridge over the
+# lava with it (ZapWandOfCold / ApplyFrostHorn), NavigateLava to the staircase.
+name: frozen_lava_cross
+env: skillhack
+env_steps: 100000

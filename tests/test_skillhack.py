@@ -1,0 +1,155 @@
+"""SkillHack on MiniHack: levels, the paper's skills from prepared states, text, oracle."""
+
+import pickle
+
+import numpy as np
+import pytest
+
+from llmhrl.envs import make_task
+from llmhrl.envs.skillhack.tasks import CLASS_ID, S_LAVA, BattleEnv, FrozenLavaCrossEnv
+from llmhrl.skills.base import SkillStatus
+from llmhrl.skills.option_env import OptionEnv
+from llmhrl.skills.skillhack import DESCRIPTIONS, skillhack_skills
+
+TASKS = ("battle", "frozen_lava_cross")
+
+
+def option_env(task: str, seed: int = 0) -> OptionEnv:
+    env = OptionEnv(make_task(task), skillhack_skills(40), max_decisions=12)
+    env.reset(seed=seed)
+    return env
+
+
+def run(env: OptionEnv, skill: str) -> dict:
+    return env.step(env.library.index[skill])[4]
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_level_is_deterministic_under_a_seed(task):
+    a, b, c = option_env(task, 3), option_env(task, 3), option_env(task, 4)
+    assert np.array_equal(a.unwrapped.obs["chars"], b.unwrapped.obs["chars"])
+    assert not np.array_equal(a.unwrapped.obs["chars"], c.unwrapped.obs["chars"])
+    for _ in range(3):  # and so are the game's answers to the same skills
+        ia, ib = run(a, "PickUp"), run(b, "PickUp")
+        assert ia == ib
+    assert np.array_equal(a.unwrapped.obs["glyphs"], b.unwrapped.obs["glyphs"])
+
+
+def test_frozen_lava_cross_spawns_a_wand_or_a_horn():
+    seen = set()
+    for seed in range(12):
+        env = option_env("frozen_lava_cross", seed)
+        cls = env.unwrapped.classes()
+        assert (cls == CLASS_ID["lava"]).sum() == 5  # the river
+        seen |= {"wand"} if (cls == CLASS_ID["wand"]).any() else set()
+        seen |= {"horn"} if (cls == CLASS_ID["tool"]).any() else set()
+    assert seen == {"wand", "horn"}
+
+
+def test_the_papers_skills_with_their_descriptions():
+    lib = skillhack_skills()
+    assert lib.descriptions == ["ApplyFrostHorn", "Eat", "Fight", "NavigateLava", "PickUp", "PutOn",
+                                "TakeOff", "Unlock", "Wear", "Wield", "ZapWandOfCold"]
+    assert DESCRIPTIONS["Wield"] == "Wield a sword."
+
+
+def test_battle_skills_pick_wield_fight():
+    env = option_env("battle", 0)
+    task = env.unwrapped
+    assert run(env, "Wield")["status"] == "failure"  # no sword yet: fails at once
+    assert env.env_steps == 1
+    while not task.find_items("sword"):
+        assert run(env, "PickUp")["status"] == "success"
+    assert "picked up a silver saber" in env.l_traj  # the game's words
+    assert task.oracle_subtask() == "Wield"
+    info = run(env, "Wield")
+    assert info["status"] == "success" and task.find_items("sword")[0]["in_use"]
+    assert env.l_traj.endswith("wield a silver saber")
+    assert task.subtasks_done() == 2 and task.oracle_subtask() == "Fight"
+    info = run(env, "Fight")
+    assert info["success"] and info["status"] == "interrupted"  # the kill ends the episode
+
+
+def test_battle_kill_with_the_club_is_a_failure():
+    env = option_env("battle", 1)
+    info = run(env, "Fight")
+    while info["status"] != "interrupted" and env.decisions < 12:
+        info = run(env, "Fight")
+    assert env.unwrapped.killed and not info["success"]
+
+
+def test_lava_skills_freeze_and_cross():
+    for seed in range(4):
+        env = option_env("frozen_lava_cross", seed)
+        task = env.unwrapped
+        assert run(env, "NavigateLava")["status"] == "failure"  # no path past the lava
+        assert run(env, "ZapWandOfCold")["status"] == "failure"  # nothing to zap
+        assert run(env, "PickUp")["status"] == "success"
+        assert run(env, "PickUp")["status"] == "failure"  # nothing left on the floor
+        skill = task.oracle_subtask()
+        assert skill in ("ZapWandOfCold", "ApplyFrostHorn")
+        other = "ApplyFrostHorn" if skill == "ZapWandOfCold" else "ZapWandOfCold"
+        assert run(env, other)["status"] == "failure"  # the other item is not carried
+        lava = (task.cmap() == S_LAVA).sum()
+        assert run(env, skill)["status"] == "success"
+        assert (task.cmap() == S_LAVA).sum() < lava and task.frozen()
+        assert "the lava cools and solidifies" in env.l_traj
+        info = run(env, "NavigateLava")
+        assert info["success"]
+
+
+def test_item_skills_report_failure_without_their_item():
+    env = option_env("battle", 2)
+    for skill in ("PutOn", "Wear", "Unlock", "ApplyFrostHorn", "Eat"):
+        assert run(env, skill)["status"] == "failure", skill
+    assert run(env, "TakeOff")["status"] == "success"  # the Caveman's leather armor
+    assert run(env, "TakeOff")["status"] == "failure"  # nothing left to take off
+
+
+def test_eat_an_apple():
+    env = option_env("battle", 0)
+    task = env.unwrapped
+    for _ in range(2):
+        run(env, "PickUp")
+    assert task.find_items("apple")
+    assert run(env, "Eat")["status"] == "success"
+    assert not task.find_items("apple") and "ate an apple" in env.l_traj
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_oracle_solves_the_task(task):
+    wins = 0
+    for seed in range(10):
+        env = option_env(task, 100 + seed)
+        done = False
+        while not done:
+            _, _, term, trunc, info = env.step(env.library.index[env.unwrapped.oracle_subtask()])
+            done = term or trunc
+        wins += info["success"]
+    assert wins >= 9
+
+
+def test_env_pickles_mid_episode_by_replaying_its_keys():
+    env = option_env("frozen_lava_cross", 5)
+    run(env, "PickUp")
+    twin = pickle.loads(pickle.dumps(env))
+    assert np.array_equal(twin.unwrapped.obs["glyphs"], env.unwrapped.obs["glyphs"])
+    assert [run(twin, s) for s in ("ZapWandOfCold", "ApplyFrostHorn", "NavigateLava")] == \
+           [run(env, s) for s in ("ZapWandOfCold", "ApplyFrostHorn", "NavigateLava")]
+
+
+def test_caption_and_prompt_speak_nethack(tiny_cfg):
+    from llmhrl.runner import build
+
+    cfg = tiny_cfg("env=skillhack", "task=battle", "prior=simulated")
+    env = build.option_env(cfg)
+    env.reset(seed=0)
+    assert "silver saber" in env.state_text and "newt" in env.state_text
+    prompts = build._prompts(cfg)
+    text = prompts.render(env.goal, "picked up a silver saber", "Wield", env.library.descriptions,
+                          env.state_text)
+    assert "You are a NetHack Agent equipped with the following skills" in text
+    assert "Goal: Battle the Monster\nSo far: picked up a silver saber\nObservation: I see" in text
+    assert text.endswith("Question: Should I Wield?\nAnswer:")
+    assert isinstance(BattleEnv.goal, str) and FrozenLavaCrossEnv.goal_texts() == [
+        "Reach the staircase past the lava"]
