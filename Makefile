@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 
 .PHONY: install test test-fast bench reproduce-figures prior-quality clean
 
-# make reproduce-figures            the paper's MiniGrid and Crafter comparisons, offline
+# make reproduce-figures            the paper's MiniGrid, Crafter and SkillHack comparisons, offline
 #                                   language-model prior (minilm) and the simulated prior at a
 #                                   10% error rate
 # make reproduce-figures FAST=1     a few-minute version (tiny budgets, 2 seeds)
@@ -15,7 +15,7 @@ PRIOR ?=
 ARGS ?=
 SUFFIX := $(if $(FAST),_fast,)
 # one sweep preset per figure of the paper (conf/experiment/)
-FIGS ?= fig_minigrid fig_crafter
+FIGS ?= fig_minigrid fig_crafter fig_skillhack
 
 install:
 	$(PY) -m venv $(VENV)

@@ -76,6 +76,8 @@ def _preset_task(experiment: str) -> str:
     text = (Path(CONF_DIR) / "experiment" / f"{experiment}.yaml").read_text()
     if "defaults:\n  - fig_crafter" in text or "override /env: crafter" in text:
         return "make_wood_pickaxe"
+    if "defaults:\n  - fig_skillhack" in text or "override /env: skillhack" in text:
+        return "battle"
     return "unlock_reach"
 
 

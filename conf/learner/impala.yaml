@@ -6,7 +6,7 @@ num_actors: 2         # actor processes; the policy lag is num_actors - 1 update
 num_envs: 8           # option environments per actor
 rollout_len: 16       # high-level steps per env per rollout
 epochs: 2             # passes over each rollout (V-trace targets computed once, before them)
-minibatches: 2        # gradient steps per pass
+minibatch_size: 64    # transitions per gradient step (a rollout has num_envs * rollout_len)
 normalize_advantage: true  # per rollout, as PPO does (sparse task rewards give tiny advantages)
 gamma: 0.99           # per primitive step; an option of k steps discounts by gamma**k
 rho_thresh: 1.0       # V-trace rho-bar (clips the importance ratio of the TD error)

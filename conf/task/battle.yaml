@@ -1,4 +1,4 @@
 # SkillHack Battle: PickUp the silver saber, Wield it, Fight and kill the monster with it.
 name: battle
 env: skillhack
-env_steps: 100000
+env_steps: 200000

@@ -47,7 +47,7 @@ class ImpalaConfig(PPOConfig):
     num_actors: int = 2
     rho_thresh: float = 1.0
     c_thresh: float = 1.0
-    minibatches: int = 2
+    minibatch_size: int = 64
     normalize_advantage: bool = True
 
 
@@ -88,7 +88,7 @@ class ImpalaLearner(PPOLearner):
         adv = flat["advantage"].squeeze(-1)
         if self.cfg.normalize_advantage:  # as PPO does: the sparse task rewards give tiny ones
             adv = (adv - adv.mean()) / adv.std().clamp_min(1e-6)
-        size = -(-n // self.cfg.minibatches)
+        size = self.cfg.minibatch_size
         for _ in range(self.cfg.epochs):
             perm = torch.randperm(n, generator=generator)
             for start in range(0, n, size):
@@ -132,13 +132,17 @@ PartsFn = Callable[..., tuple]  # (*args) -> (envs, learner, prior_fn, provider)
 
 def _actor_main(conn, parts_fn: PartsFn, parts_args: tuple, seed: int, state: bytes | None) -> None:
     torch.set_num_threads(1)
+    torch.manual_seed(seed)  # the actor's action sampling
     envs, learner, prior_fn, provider = parts_fn(*parts_args)
+    reported = {}  # prior counters already sent to the learner
     if state is not None:
-        collector = pickle.loads(state)
+        collector, rng, prior_state, reported = pickle.loads(state)
+        torch.set_rng_state(rng)
+        if provider is not None:
+            provider.load_state(prior_state)
     else:
         collector = Collector(envs, learner, envs[0].n_actions, seed=seed)
     collector.learner = learner
-    reported = {}
     while True:
         msg = conn.recv()
         if msg[0] == "collect":
@@ -157,7 +161,8 @@ def _actor_main(conn, parts_fn: PartsFn, parts_args: tuple, seed: int, state: by
                        "env_steps": collector.env_steps - steps0, "prior": delta})
         elif msg[0] == "state":
             collector.learner = None
-            conn.send(pickle.dumps(collector))
+            prior_state = provider.state() if provider is not None else None
+            conn.send(pickle.dumps((collector, torch.get_rng_state(), prior_state, reported)))
             collector.learner = learner
         else:
             break
@@ -188,6 +193,10 @@ class ActorPool:
 
     # -- processes -----------------------------------------------------------------------
     def _start(self) -> None:
+        if mp.get_start_method(allow_none=True) not in (None, "spawn", "fork", "forkserver"):
+            # a joblib (loky) sweep worker: a spawned child would look for the parent's "loky"
+            # start method, which the standard library does not know
+            mp.set_start_method("spawn", force=True)
         ctx = mp.get_context("spawn")  # no fork of a process that holds torch threads
         for j in range(self.num_actors):
             parent, child = ctx.Pipe()

@@ -19,6 +19,7 @@ a checkpointed run resumes in the same game state.
 
 from __future__ import annotations
 
+import functools
 import re
 
 import gymnasium as gym
@@ -79,6 +80,7 @@ GOAL_VOCAB: tuple[str, ...] = (
 GOAL_TOKENS = 8
 
 
+@functools.lru_cache(maxsize=4096)
 def item_kind(text: str) -> str | None:
     """The kind (one of ITEM_KINDS) of a carried item from the game's text for it."""
     text = re.sub(r"^[a-zA-Z$] - ", "", text).lower()
@@ -119,6 +121,8 @@ class SkillHackTaskEnv(gym.Env):
         self._seed = 0
         self._keys: list[int] = []  # actions of the current episode (for pickling)
         self._box = (slice(0, MAP_SHAPE[0]), slice(0, MAP_SHAPE[1]))
+        self._inventory: list[dict] | None = None
+        self.defer_obs = False  # the option env skips observations inside a skill
 
     # -- subclass hooks ----------------------------------------------------------------
     def des_file(self) -> str:  # pragma: no cover - abstract
@@ -167,6 +171,11 @@ class SkillHackTaskEnv(gym.Env):
 
     def inventory(self) -> list[dict]:
         """Carried items: letter, the game's text, kind, object class and whether in use."""
+        if self._inventory is None:  # parsed once per game step
+            self._inventory = self._parse_inventory()
+        return self._inventory
+
+    def _parse_inventory(self) -> list[dict]:
         items = []
         for letter, oclass, text in zip(self.obs["inv_letters"], self.obs["inv_oclasses"], self.obs["inv_strs"]):
             if letter == 0:
@@ -235,6 +244,7 @@ class SkillHackTaskEnv(gym.Env):
         self._seed, self._keys = int(seed), []
         self.nle.seed(core=self._seed, disp=self._seed + 1, reseed=False)
         self.obs, _ = self.nle.reset()
+        self._inventory = None
         self.success = False
         self._start()
         self._frame()
@@ -246,10 +256,12 @@ class SkillHackTaskEnv(gym.Env):
     def step(self, action: int):
         self._keys.append(int(action))
         self.obs, reward, terminated, truncated, info = self.nle.step(int(action))
+        self._inventory = None
         self.success = self.success or self._succeeded(float(reward))
         terminated = bool(terminated or self.success)
         truncated = bool(truncated and not terminated)
-        return self.observe(), float(self.success), terminated, truncated, {"success": self.success}
+        obs = None if self.defer_obs else self.observe()
+        return obs, float(self.success), terminated, truncated, {"success": self.success}
 
     def render(self) -> str:
         return "\n".join(_text(r) for r in self.obs["tty_chars"])
