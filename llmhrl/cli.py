@@ -248,12 +248,16 @@ def plot(
 def bench(
     task: str = typer.Option("unlock_reach", help="task name"),
     steps: int = typer.Option(20000, help="primitive steps per measurement"),
+    learners: bool = typer.Option(False, help="compare the training steps/s of learner=ppo and "
+                                              "learner=impala on the task instead"),
 ) -> None:
     """Primitive steps/s of the option env under random skills, as a ratio against the bare env
-    (MiniGrid random steps; for Crafter tasks, stock crafter.Env with its rendering)."""
+    (MiniGrid random steps; Crafter: stock crafter.Env with its rendering; SkillHack: bare
+    MiniHack keystrokes), or with --learners the two learners' training throughput."""
     from llmhrl.runner.bench import bench as run_bench
+    from llmhrl.runner.bench import bench_learners
 
-    typer.echo(json.dumps(run_bench(task, steps), indent=2))
+    typer.echo(json.dumps(bench_learners(task, steps) if learners else run_bench(task, steps), indent=2))
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -153,3 +153,11 @@ def test_caption_and_prompt_speak_nethack(tiny_cfg):
     assert text.endswith("Question: Should I Wield?\nAnswer:")
     assert isinstance(BattleEnv.goal, str) and FrozenLavaCrossEnv.goal_texts() == [
         "Reach the staircase past the lava"]
+
+
+def test_bench_skillhack_reports_a_ratio():
+    from llmhrl.runner.bench import bench
+
+    out = bench("frozen_lava_cross", steps=300)
+    assert out["bare_minihack_steps_per_s"] > 0 and out["option_env_steps_per_s"] > 0
+    assert out["ratio"] == out["option_env_steps_per_s"] / out["bare_minihack_steps_per_s"]

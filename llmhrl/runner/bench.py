@@ -1,8 +1,12 @@
-"""Benchmarks: option-env primitive steps/s under random skills against the bare environment.
+"""Benchmarks: option-env primitive steps/s under random skills against the bare environment,
+and the training throughput of the two learners.
 
 MiniGrid: against bare random MiniGrid steps on the same seeded layouts. Crafter: the option env
 in its pixel-free mode against stock ``crafter.Env`` random steps, which render every frame.
-Both sides run in the same process and count their resets; the result is reported as a ratio.
+SkillHack: against random keystrokes in the bare MiniHack env of the same level. Both sides run
+in the same process and count their resets; the result is reported as a ratio.
+``bench_learners``: primitive steps/s of PPO and of the IMPALA-style learner (its actor processes
+included) training the same task for the same budget, one after the other, as a ratio.
 """
 
 from __future__ import annotations
@@ -84,8 +88,55 @@ def bench_crafter(task: str, steps: int = 20000, seed: int = 0) -> dict:
     }
 
 
+def bench_skillhack(task: str, steps: int = 5000, seed: int = 0) -> dict:
+    from llmhrl.skills.skillhack import skillhack_skills
+
+    rng = np.random.default_rng(seed)
+    env = make_task(task).unwrapped
+    t0 = time.perf_counter()
+    env.reset(seed=seed)
+    ep, n = 0, 0
+    moves = [env.key(k) for k in b"hjklyubn"]  # random walking: NetHack's cheapest keystrokes
+    while n < steps:
+        _, _, term, trunc, _ = env.step(moves[int(rng.integers(len(moves)))])
+        n += 1
+        if term or trunc:
+            ep += 1
+            env.reset(seed=seed + ep)
+    bare = n / (time.perf_counter() - t0)
+    o = _option_env_rate(OptionEnv(make_task(task), skillhack_skills()), rng, steps, seed)
+    return {"task": task, "bare_minihack_steps_per_s": bare, "option_env_steps_per_s": o["steps_per_s"],
+            "ratio": o["steps_per_s"] / bare, "option_decisions_per_s": o["decisions_per_s"]}
+
+
 def bench(task: str, steps: int = 20000, seed: int = 0) -> dict:
     """The benchmark of ``task``'s environment."""
     from llmhrl.envs import task_env
 
-    return (bench_crafter if task_env(task) == "crafter" else bench_option_env)(task, steps, seed)
+    family = task_env(task)
+    fn = {"crafter": bench_crafter, "skillhack": bench_skillhack}.get(family, bench_option_env)
+    return fn(task, steps, seed)
+
+
+def bench_learners(task: str, steps: int = 20000, seed: int = 0) -> dict:
+    """Training primitive steps/s of learner=ppo and learner=impala (method=vanilla, so no
+    prior is involved), each from its start to ``steps`` (actor start-up included)."""
+    import tempfile
+    from pathlib import Path
+
+    from hydra import compose, initialize_config_dir
+
+    from llmhrl.envs import task_env
+    from llmhrl.runner.train import CONF_DIR, train
+
+    out = {"task": task, "steps": steps}
+    for name in ("ppo", "impala"):
+        with initialize_config_dir(CONF_DIR, version_base="1.3"):
+            cfg = compose("config", overrides=[f"env={task_env(task)}", f"task={task}", "method=vanilla",
+                                               f"learner={name}", f"train.env_steps={steps}",
+                                               "train.progress=false", "eval.episodes=1", f"seed={seed}"])
+        with tempfile.TemporaryDirectory() as d:
+            result = train(cfg, Path(d))
+        out[f"{name}_steps_per_s"] = result["train_env_steps"] / result["train_wall_s"]
+    out["ratio_impala_over_ppo"] = out["impala_steps_per_s"] / out["ppo_steps_per_s"]
+    return out

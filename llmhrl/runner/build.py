@@ -243,7 +243,7 @@ def actor_parts(container: dict):
     return envs, learner_, fn, provider
 
 
-def threads(setting) -> int:
+def threads(setting, learner_cfg=None) -> int:
     """``train.torch_threads``: a number, or ``auto`` = this process's share of the cores.
 
     ``auto`` gives a lone run every core it may use (its CPU affinity, which Slurm sets to the
@@ -258,6 +258,15 @@ def threads(setting) -> int:
         if n < 1:
             raise ConfigError(f"train.torch_threads must be >= 1 or auto, got {setting}")
         return n
+    n = _auto_threads()
+    if learner_cfg is not None and learner_cfg.get("name") == "impala":
+        # the IMPALA learner leaves a core to each actor process (one thread each): idle torch
+        # threads spin and would take the actors' time
+        n = max(1, n - int(learner_cfg.num_actors))
+    return n
+
+
+def _auto_threads() -> int:
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     try:
         from hydra.core.hydra_config import HydraConfig

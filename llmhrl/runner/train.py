@@ -52,7 +52,7 @@ def train(cfg: DictConfig, out: Path) -> dict:
 def _train(cfg: DictConfig, out: Path) -> dict:
     if (out / "eval.json").exists() and not cfg.train.force:
         return json.loads((out / "eval.json").read_text())
-    cfg.train.torch_threads = build.threads(cfg.train.torch_threads)  # recorded as a number
+    cfg.train.torch_threads = build.threads(cfg.train.torch_threads, cfg.learner)  # recorded as a number
     (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     build.set_threads(cfg.train.torch_threads)
     torch.manual_seed(cfg.seed)
