@@ -175,27 +175,40 @@ class UseItem(NetHackSkill):
                 and it["in_use"] == self.worn]
 
     def start(self, env):
-        self.item = None
+        self.before: list[dict] = []
+        self.lettered = False
+
+    def _changed(self, env) -> dict | None:
+        """The first candidate whose state the command changed (eaten, worn, wielded, off)."""
+        now = {it["letter"]: it for it in env.inventory()}
+        for it in self.before:
+            cur = now.get(it["letter"])
+            if self.command == "e":
+                if cur is None or cur["text"] != it["text"]:
+                    return it
+            elif cur is not None and cur["in_use"] != it["in_use"]:
+                return it
+        return None
 
     def decide(self, env):
         msg = env.message()
         if self.sent:
+            if "What do you want to" in msg and not self.lettered:  # the game asks which item
+                self.lettered = True
+                return env.key(self.before[0]["letter"])
             if "eat it?" in msg or "eat one?" in msg:  # food on the floor: eat the carried one
                 return env.key(ord("n"))
-            now = next((it for it in env.inventory() if it["letter"] == self.item["letter"]), None)
-            done = (now is None or now["text"] != self.item["text"]) if self.command == "e" else \
-                   (now is not None and now["in_use"] != self.worn)
-            if done:
-                self.outcome = f"{self.verb} {item_words(self.item['text'])}"
+            item = self._changed(env)
+            if item is not None:
+                self.outcome = f"{self.verb} {item_words(item['text'])}"
                 return SkillStatus.SUCCESS
             if "You are" in msg and "eating" in msg:  # a meal of several turns
                 return env.key(WAIT)
             return SkillStatus.FAILURE
-        found = self._candidates(env)
-        if not found:
+        self.before = self._candidates(env)
+        if not self.before:
             return SkillStatus.FAILURE
-        self.item, self.sent = found[0], True
-        self.keys = [self.item["letter"]]
+        self.sent = True  # a single candidate may need no letter (T with one garment)
         return env.key(ord(self.command))
 
 
