@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from llmhrl.envs import make_task
-from llmhrl.envs.skillhack.tasks import CLASS_ID, S_LAVA, BattleEnv, FrozenLavaCrossEnv
+from minihack import LevelGenerator
+
+from llmhrl.envs.skillhack.tasks import CLASS_ID, S_LAVA, BattleEnv, FrozenLavaCrossEnv, SkillHackTaskEnv
 from llmhrl.skills.base import SkillStatus
 from llmhrl.skills.option_env import OptionEnv
 from llmhrl.skills.skillhack import DESCRIPTIONS, skillhack_skills
@@ -161,3 +163,43 @@ def test_bench_skillhack_reports_a_ratio():
     out = bench("frozen_lava_cross", steps=300)
     assert out["bare_minihack_steps_per_s"] > 0 and out["option_env_steps_per_s"] > 0
     assert out["ratio"] == out["option_env_steps_per_s"] / out["bare_minihack_steps_per_s"]
+
+
+class Wardrobe(SkillHackTaskEnv):
+    """A prepared state for the item skills the two tasks do not need: a robe, an amulet, a
+    towel and a key on the floor, and a locked door."""
+
+    goal = "Battle the Monster"
+
+    def des_file(self):
+        gen = LevelGenerator(map="-------\n|.....|\n|.....+\n|.....|\n-------", lit=True)
+        for symbol, name, x in (("[", "robe", 1), ('"', "amulet of life saving", 2), ("(", "towel", 3),
+                                ("(", "skeleton key", 4)):
+            gen.add_line(f"OBJECT:('{symbol}',\"{name}\"),({x},1)")
+        gen.add_line("DOOR:locked,(6,2)")
+        gen.add_line("BRANCH:(1,3,1,3),(0,0,0,0)")
+        return gen.get_des()
+
+    def _succeeded(self, reward):
+        return False
+
+    def subtasks_done(self):
+        return 0
+
+    def oracle_subtask(self):
+        return "PickUp"
+
+
+def test_wear_put_on_take_off_unlock_from_a_prepared_state():
+    env = OptionEnv(Wardrobe(), skillhack_skills(60), max_decisions=30)
+    env.reset(seed=0)
+    assert run(env, "Unlock")["status"] == "failure"  # no key yet
+    for _ in range(4):
+        assert run(env, "PickUp")["status"] == "success"
+    assert run(env, "Wear")["status"] == "success" and "wear a robe" in env.l_traj
+    assert run(env, "PutOn")["status"] == "success" and "put on an oval amulet" in env.l_traj
+    assert [it["in_use"] for it in env.unwrapped.find_items("amulet")] == [True]
+    assert run(env, "TakeOff")["status"] == "success" and "took off a +1 robe" in env.l_traj
+    assert not env.unwrapped.find_items("robe")[0]["in_use"]
+    assert run(env, "Unlock")["status"] == "success"
+    assert "you succeed in unlocking the door" in env.l_traj
