@@ -14,7 +14,8 @@ defaults:
 seed: 0
 
 train:
-  env_steps: ${task.env_steps}   # total budget in PRIMITIVE environment steps (figures' x-axis)
+  env_steps: ${oc.select:task.env_steps,null}   # total budget in PRIMITIVE environment steps (figures' x-axis)
+  episodes: ${oc.select:task.episodes,null}     # budget in episodes of learner=qlearning (the uArm tasks)
   torch_threads: auto            # auto: all cores for one run, cores // n_jobs in a joblib sweep
   checkpoint_every: 5            # iterations between checkpoints (resume point)
   progress: true                 # tqdm bar with steps, success rate and steps/s

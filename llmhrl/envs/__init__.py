@@ -26,11 +26,13 @@ TASKS: dict[str, tuple[str, str]] = {
     "make_stone_pickaxe": ("llmhrl/CrafterMakeStonePickaxe-v0", "llmhrl.envs.crafter.tasks:MakeStonePickaxeEnv"),
     "battle": ("llmhrl/SkillHackBattle-v0", "llmhrl.envs.skillhack.tasks:BattleEnv"),
     "frozen_lava_cross": ("llmhrl/SkillHackFrozenLavaCross-v0", "llmhrl.envs.skillhack.tasks:FrozenLavaCrossEnv"),
+    "desk_cleanup": ("llmhrl/UArmDeskCleanUp-v0", "llmhrl.envs.uarm.blocks:DeskCleanUpEnv"),
+    "swap_blocks": ("llmhrl/UArmSwapBlocks-v0", "llmhrl.envs.uarm.blocks:SwapBlocksEnv"),
 }
 
 
 def task_env(name: str) -> str:
-    """The environment family of a task: ``minigrid``, ``crafter`` or ``skillhack``."""
+    """The environment family of a task: ``minigrid``, ``crafter``, ``skillhack`` or ``uarm``."""
     return TASKS[name][1].split(".")[2]
 
 

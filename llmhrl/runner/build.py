@@ -31,8 +31,12 @@ def skill_library(cfg: DictConfig):
         from llmhrl.skills.skillhack import skillhack_skills
 
         return skillhack_skills(budget=cfg.env.skill_budget)
+    if cfg.env.name == "uarm":
+        from llmhrl.skills.uarm import uarm_skills
+
+        return uarm_skills(budget=cfg.env.skill_budget)
     raise ConfigError(f"env={cfg.env.name} has no skill library; available: env=minigrid, env=crafter, "
-                      f"env=skillhack")
+                      f"env=skillhack, env=uarm")
 
 
 def check(cfg: DictConfig) -> None:
@@ -43,7 +47,11 @@ def check(cfg: DictConfig) -> None:
             f"task={cfg.task.name} belongs to env={cfg.task.env}, not env={cfg.env.name}; "
             f"run with env={cfg.task.env}"
         )
-    if int(cfg.train.env_steps) <= 0:
+    if cfg.learner.name == "qlearning":
+        if int(cfg.train.get("episodes") or 0) <= 0:
+            raise ConfigError(f"learner=qlearning is budgeted in episodes: set train.episodes (got "
+                              f"{cfg.train.get('episodes')}); the uArm tasks set it, e.g. task=swap_blocks")
+    elif int(cfg.train.env_steps or 0) <= 0:
         raise ConfigError(f"train.env_steps must be positive, got {cfg.train.env_steps}")
     if cfg.method.get("policy", "learned") not in ("learned", "oracle", "saycan"):
         raise ConfigError(f"method.policy must be learned, oracle or saycan, got {cfg.method.policy!r}")
@@ -58,7 +66,7 @@ def option_env(cfg: DictConfig, shaped: bool = True) -> OptionEnv:
     training (``shaped=False`` for evaluation, which scores the task's own reward)."""
     max_decisions = cfg.task.get("max_decisions") or cfg.env.max_decisions  # a task may need more
     game = cfg.env.get("game")  # the env family's game knobs (Crafter's easier variant)
-    env = make_task(cfg.task.name, **(OmegaConf.to_container(game) if game is not None else {}))
+    env = make_task(cfg.task.name, **(OmegaConf.to_container(game, resolve=True) if game is not None else {}))
     bonus = float(cfg.method.get("shaping_reward", 0.0) or 0.0)
     if shaped and bonus:
         from llmhrl.envs.shaping import SubtaskShaping
@@ -199,7 +207,7 @@ def prior_fn(provider: PriorProvider, skills: list[str]):
     return fn
 
 
-LEARNERS = ("ppo", "impala")
+LEARNERS = ("ppo", "impala", "qlearning")
 
 
 def learner(cfg: DictConfig, env: OptionEnv) -> PPOLearner:

@@ -58,6 +58,10 @@ def _train(cfg: DictConfig, out: Path) -> dict:
     torch.manual_seed(cfg.seed)
     if not cfg.method.get("learns", True):
         return run_fixed(cfg, out)
+    if cfg.learner.name == "qlearning":  # tabular, budgeted in episodes
+        from llmhrl.runner.tabular import train_tabular
+
+        return train_tabular(cfg, out, write_eval)
 
     async_actors = cfg.learner.name == "impala"  # actors build their own envs and prior
     envs = [build.option_env(cfg) for _ in range(1 if async_actors else cfg.learner.num_envs)]

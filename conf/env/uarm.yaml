@@ -1,0 +1,22 @@
+# The uArm Swift Pro block tasks (paper Sec. 4.4), simulated; the same skills drive the real
+# arm (llmhrl robot run, conf/robot/uarm.yaml).
+name: uarm
+skill_budget: 4       # primitive arm motions a skill may take
+max_decisions: 20     # high-level decisions per episode before truncation
+game:                 # keyword arguments of the task env (llmhrl/envs/uarm/blocks.py)
+  tray_zone: 2        # zone C holds the tray (DeskCleanUp)
+  max_steps: 60       # primitive motions per episode
+  layout_seed: ${seed}  # the blocks' placement, fixed per run (null: a new one every episode)
+
+prompt:
+  preamble: >-
+    You are a robot arm over a table with three zones, A, B and C, with access to skills such
+    as {skills}... Answer each question with one word: Yes or No.
+  listed_skills: 8
+  examples:
+    - {goal: "stack the green block on the red block", traj: "", state: "The arm is over zone A, holding nothing; the red block is in zone B, the green block is in zone A.", skill: "pick green block", answer: "Yes"}
+    - {goal: "stack the green block on the red block", traj: "", state: "The arm is over zone A, holding nothing; the red block is in zone B, the green block is in zone A.", skill: "place in zone c", answer: "No"}
+    - {goal: "stack the green block on the red block", traj: "pick green block", state: "The arm is over zone A, holding the green block; the red block is in zone B, the green block is held by the arm.", skill: "place in zone b", answer: "Yes"}
+  batched_instruction: >-
+    Answer each of the {n} questions below with one line "<number>. Yes" or "<number>. No",
+    in order, and nothing else.

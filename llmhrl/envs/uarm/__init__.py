@@ -1,0 +1,1 @@
+"""The uArm block tasks (paper Sec. 4.4): a simulated table with three zones."""
