@@ -260,5 +260,62 @@ def bench(
     typer.echo(json.dumps(bench_learners(task, steps) if learners else run_bench(task, steps), indent=2))
 
 
+robot_app = typer.Typer(help="Run a trained uArm policy on the real arm.", no_args_is_help=True)
+app.add_typer(robot_app, name="robot")
+
+
+@robot_app.command("run")
+def robot_run(
+    run_dir: Path = typer.Argument(..., help="a finished uArm run (learner=qlearning) directory"),
+    port: str = typer.Option(..., help="the arm's serial port, e.g. /dev/ttyACM0 (or a pyserial URL)"),
+    estimator: str = typer.Option("manual", help="manual (type where the blocks are) or clip"),
+    clip_weights: Path = typer.Option(None, help="local CLIP checkpoint directory (estimator=clip)"),
+    confirm: bool = typer.Option(True, help="ask before every skill"),
+) -> None:
+    """Execute the run's greedy Q-table policy on a uArm Swift Pro, skill by skill. Zone
+    coordinates, heights and the safe workspace come from the run's config (env.robot)."""
+    import numpy as np
+    import torch
+    from omegaconf import OmegaConf
+
+    from llmhrl.envs import make_task
+    from llmhrl.robot.estimators import ManualEstimator
+    from llmhrl.robot.run import RealBlockWorld, run_policy
+    from llmhrl.robot.uarm import ArmConfig, ArmError, UArmDriver
+    from llmhrl.runner import build
+    from llmhrl.runner.tabular import make_learner
+
+    cfg_path, ckpt = run_dir / "config.yaml", run_dir / "checkpoint.pt"
+    if not cfg_path.exists() or not ckpt.exists():
+        raise typer.BadParameter(f"{run_dir} is not a finished llmhrl run directory (config.yaml and "
+                                 f"checkpoint.pt)")
+    cfg = OmegaConf.load(cfg_path)
+    if cfg.learner.name != "qlearning" or cfg.env.name != "uarm":
+        raise typer.BadParameter(f"{run_dir} is a {cfg.env.name}/{cfg.learner.name} run; robot run "
+                                 f"needs env=uarm learner=qlearning")
+    if estimator == "clip":
+        raise typer.BadParameter("estimator=clip needs a camera callable and patch boxes; use it from "
+                                 "Python (llmhrl.robot.estimators.ClipEstimator) or estimator=manual")
+    library = build.skill_library(cfg)
+    learner = make_learner(cfg, len(library))
+    learner.load_state_dict(torch.load(ckpt, weights_only=False)["learner"])
+    robot = OmegaConf.to_container(cfg.env.get("robot") or {}, resolve=True)
+    arm = ArmConfig(**{k: (tuple(map(tuple, v)) if k == "zones" else tuple(v) if k == "park" else v)
+                       for k, v in robot.items()})
+    rng = np.random.default_rng(0)
+    task = make_task(cfg.task.name, **OmegaConf.to_container(cfg.env.game, resolve=True)).unwrapped
+    task.reset(seed=0)
+    try:
+        driver = UArmDriver(port, arm)
+        world = RealBlockWorld(driver, ManualEstimator(), task)
+        ok = run_policy(world, library, lambda obs: learner.greedy(obs, rng),
+                        (lambda q: typer.confirm(q, default=True)) if confirm else (lambda q: True),
+                        int(cfg.env.max_decisions), echo=typer.echo)
+    except ArmError as e:
+        typer.echo(f"error: {e}", err=True)
+        raise typer.Exit(1) from None
+    typer.echo("task solved" if ok else "task not solved")
+
+
 if __name__ == "__main__":  # pragma: no cover
     app()

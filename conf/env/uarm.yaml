@@ -8,6 +8,16 @@ game:                 # keyword arguments of the task env (llmhrl/envs/uarm/bloc
   max_steps: 60       # primitive motions per episode
   layout_seed: ${seed}  # the blocks' placement, fixed per run (null: a new one every episode)
 
+robot:                # the real arm (llmhrl robot run): mm in the arm's base frame
+  zones: [[200.0, -100.0], [200.0, 0.0], [200.0, 100.0]]   # zone A, B, C centers (x, y)
+  hover_z: 80.0       # travel height
+  pick_z: 25.0        # suction cup on a block
+  place_z: 35.0       # release height
+  park: [150.0, 0.0, 120.0]
+  speed: 5000.0       # mm/min
+  workspace: {x: [100.0, 300.0], y: [-200.0, 200.0], z: [0.0, 150.0]}   # nothing outside is sent
+  timeout: 10.0       # seconds to wait for the arm's answer
+
 prompt:
   preamble: >-
     You are a robot arm over a table with three zones, A, B and C, with access to skills such
