@@ -15,7 +15,7 @@ PRIOR ?=
 ARGS ?=
 SUFFIX := $(if $(FAST),_fast,)
 # one sweep preset per figure of the paper (conf/experiment/)
-FIGS ?= fig_minigrid fig_crafter fig_skillhack
+FIGS ?= fig_minigrid fig_crafter fig_skillhack fig_uarm
 
 install:
 	$(PY) -m venv $(VENV)

@@ -78,6 +78,8 @@ def _preset_task(experiment: str) -> str:
         return "make_wood_pickaxe"
     if "defaults:\n  - fig_skillhack" in text or "override /env: skillhack" in text:
         return "battle"
+    if "override /env: uarm" in text:
+        return "swap_blocks"
     return "unlock_reach"
 
 

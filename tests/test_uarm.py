@@ -306,3 +306,22 @@ def test_robot_run_refuses_a_non_uarm_run(tmp_path):
     (tmp_path / "checkpoint.pt").write_bytes(b"")
     r = run_cli("robot", "run", str(tmp_path), "--port", "/dev/null")
     assert r.returncode != 0 and "needs env=uarm learner=qlearning" in (r.stderr + r.stdout)
+
+
+def test_bar_figure_from_a_synthetic_episode_sweep(tmp_path):
+    from llmhrl.analysis.figures import make_figures
+
+    for seed, (a, b) in enumerate([(1.0, 0.0), (1.0, 1.0), (0.0, 0.0), (1.0, 0.0)]):
+        for method, success in (("llmxhrl", a), ("vanilla", b)):
+            d = tmp_path / "sweep" / f"swap_blocks_{method}_seed{seed}"
+            d.mkdir(parents=True)
+            (d / "eval.json").write_text(json.dumps({
+                "task": "swap_blocks", "method": method, "seed": seed, "success_rate": success,
+                "train_episodes": 100, "train_prior": "simulated(error_rate=0.1)" if method == "llmxhrl" else None}))
+            (d / "metrics.jsonl").write_text(json.dumps({"episode": 1, "train_success": 0.0}) + "\n")
+    paths = make_figures(tmp_path / "sweep", tmp_path / "fig", lambda task, runs: {"top1_accuracy": 0.7})
+    assert {p.name for p in paths} == {"uarm.png", "uarm.pdf", "uarm.md"}
+    table = (tmp_path / "fig" / "uarm.md").read_text()
+    assert "prior: simulated(error_rate=0.1); prior top-1 swap_blocks 0.70" in table
+    assert "| swap_blocks | 100 | llmxhrl | 4 | 0.75 |" in table
+    assert "| swap_blocks | 100 | vanilla | 4 | 0.25 |" in table

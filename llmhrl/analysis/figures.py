@@ -42,7 +42,8 @@ def load_runs(root: Path) -> list[dict]:
         runs.append({"dir": d, "task": ev["task"], "method": ev["method"], "seed": ev["seed"],
                      "prior": ev.get("train_prior") or ev.get("prior"), "eval": ev, "rows": rows,
                      "error_rate": (cfg.get("prior") or {}).get("error_rate"),
-                     "budget": (cfg.get("train") or {}).get("env_steps")})
+                     "budget": (cfg.get("train") or {}).get("env_steps"),
+                     "episodes": ev.get("train_episodes")})
     return runs
 
 
@@ -221,6 +222,47 @@ def prior_quality_plot(runs: list[dict], out: Path) -> list[Path]:
     return [*paths, out / "prior_quality.md"]
 
 
+def episode_bars(runs: list[dict], prior: str, out: Path, accuracy: dict | None = None) -> list[Path]:
+    """The paper's robot figure: evaluation success after each episode budget, llmxhrl against
+    vanilla, bars = mean over seeds with a 95% bootstrap interval; and its table."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    groups = sorted({(r["task"], r["episodes"]) for r in runs})
+    methods = [m for m in ("llmxhrl", "vanilla", *FIXED_ORDER) if any(r["method"] == m for r in runs)]
+    fig, ax = plt.subplots(figsize=(1.6 + 1.5 * len(groups), 3.2))
+    width = 0.8 / len(methods)
+    lines = ["| task | episodes | method | seeds | success (mean) | 95% CI | IQM |", "|---|---|---|---|---|---|---|"]
+    for j, m in enumerate(methods):
+        for i, (task, eps) in enumerate(groups):
+            x = [r["eval"]["success_rate"] for r in runs if r["method"] == m and r["task"] == task
+                 and (r["episodes"] == eps or r["episodes"] is None)]
+            if not x:
+                continue
+            lo, hi = bootstrap_ci(x)
+            mean = float(np.mean(x))
+            ax.bar(i + (j - (len(methods) - 1) / 2) * width, mean, width, color=COLORS.get(m),
+                   yerr=[[mean - lo], [hi - mean]], capsize=3, label=LABELS.get(m, m) if i == 0 else None)
+            lines.append(f"| {task} | {eps} | {m} | {len(x)} | {mean:.2f} | [{lo:.2f}, {hi:.2f}] | {iqm(x):.2f} |")
+    ax.set_xticks(range(len(groups)), [f"{t}\n{e} episodes" for t, e in groups], fontsize=8)
+    ax.set_ylabel("success rate")
+    ax.set_ylim(0, 1.05)
+    acc = ""
+    if accuracy:
+        acc = "; prior top-1 " + ", ".join(f"{t} {a:.2f}" for t, a in sorted(accuracy.items()) if a is not None)
+    ax.set_title(f"uArm block tasks (prior: {prior}{acc})", fontsize=8)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    paths = [out / "uarm.png", out / "uarm.pdf"]
+    for p in paths:
+        fig.savefig(p, dpi=150)
+    plt.close(fig)
+    (out / "uarm.md").write_text(f"## uArm (prior: {prior}{acc})\n\n" + "\n".join(lines) + "\n")
+    return [*paths, out / "uarm.md"]
+
+
 def make_figures(root: Path, out: Path, accuracy_fn=None) -> list[Path]:
     """All figures and tables of a sweep directory into ``out``. ``accuracy_fn(task, runs)``
     returns the prior's measured accuracy (or None) for the titles and tables."""
@@ -232,6 +274,21 @@ def make_figures(root: Path, out: Path, accuracy_fn=None) -> list[Path]:
             len({r["error_rate"] for r in runs if r["error_rate"] is not None}) > 1:
         return prior_quality_plot(runs, out)
     priors = sorted({r["prior"] for r in runs if r["prior"]})
+    if all(r["episodes"] is not None or not r["rows"] for r in runs) and any(r["episodes"] for r in runs):
+        # episode-budgeted runs (the tabular uArm tasks): bars after each budget
+        written = []
+        for prior in priors or [None]:
+            sub = out / _slug(prior) if len(priors) > 1 else out
+            sub.mkdir(parents=True, exist_ok=True)
+            group = [r for r in runs if r["prior"] in (prior, None)]
+            accuracy = None
+            if accuracy_fn and prior:
+                accuracy = {}
+                for task in sorted({r["task"] for r in group}):
+                    a = accuracy_fn(task, [r for r in group if r["task"] == task])
+                    accuracy[task] = a.get("top1_accuracy") if isinstance(a, dict) else a
+            written += episode_bars(group, prior or "none", sub, accuracy)
+        return written
     written = []
     for prior in priors or [None]:
         group = [r for r in runs if r["prior"] in (prior, None)]
