@@ -325,3 +325,30 @@ def test_bar_figure_from_a_synthetic_episode_sweep(tmp_path):
     assert "prior: simulated(error_rate=0.1); prior top-1 swap_blocks 0.70" in table
     assert "| swap_blocks | 100 | llmxhrl | 4 | 0.75 |" in table
     assert "| swap_blocks | 100 | vanilla | 4 | 0.25 |" in table
+
+
+def test_clip_estimator_reads_zones_from_patch_scores(tmp_path):
+    """The patch-to-state logic with a stand-in scorer (real CLIP weights are not on this
+    machine); a missing checkpoint fails with a message that names the fix."""
+    from llmhrl.robot.estimators import ClipEstimator
+
+    image = np.zeros((40, 160, 3), dtype=np.uint8)
+    patches = {"A": (0, 0, 40, 40), "B": (0, 40, 40, 80), "C": (0, 80, 40, 120), "gripper": (0, 120, 40, 160)}
+    image[:, 40:80, 0] = 255  # red in zone B
+    image[:, 120:160, 1] = 255  # green in the gripper
+
+    def scorer(crops, phrases):
+        assert phrases == ClipEstimator.PHRASES and len(crops) == 4
+        return np.array([[c[..., 0].mean(), c[..., 1].mean(), 1.0] for c in crops]) / 255.0
+
+    est = ClipEstimator(tmp_path, camera=lambda: image, patches=patches, scorer=scorer)
+    assert est.estimate() == (GREEN, 1, HELD)
+    with pytest.raises(FileNotFoundError, match="no CLIP checkpoint.*manual estimator"):
+        ClipEstimator(tmp_path / "none", camera=lambda: image, patches=patches)
+
+
+def test_manual_estimator_asks_until_it_understands():
+    from llmhrl.robot.estimators import ManualEstimator
+
+    answers = iter(["x", "b", "H"])
+    assert ManualEstimator(ask=lambda q: next(answers)).estimate() == (GREEN, 1, HELD)

@@ -7,7 +7,8 @@ num_envs: 8           # option environments per actor
 rollout_len: 16       # high-level steps per env per rollout
 epochs: 2             # passes over each rollout (V-trace targets computed once, before them)
 minibatch_size: 64    # transitions per gradient step (a rollout has num_envs * rollout_len)
-normalize_advantage: true  # per rollout, as PPO does (sparse task rewards give tiny advantages)
+normalize_advantage: true  # divide by the rollout's std (sparse task rewards give tiny advantages)
+lr_decay: true        # anneal lr linearly to 0 over the budget, as IMPALA does
 gamma: 0.99           # per primitive step; an option of k steps discounts by gamma**k
 rho_thresh: 1.0       # V-trace rho-bar (clips the importance ratio of the TD error)
 c_thresh: 1.0         # V-trace c-bar (clips the trace)

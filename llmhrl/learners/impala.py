@@ -49,6 +49,7 @@ class ImpalaConfig(PPOConfig):
     c_thresh: float = 1.0
     minibatch_size: int = 64
     normalize_advantage: bool = True
+    lr_decay: bool = True
 
 
 class ImpalaLearner(PPOLearner):
@@ -56,6 +57,7 @@ class ImpalaLearner(PPOLearner):
     V-trace actor-critic loss on each rollout as it arrives."""
 
     cfg: ImpalaConfig
+    progress = 0.0  # fraction of the budget spent, set by the training loop (lr schedule)
 
     def _terms(self, td: TensorDict):
         """Log-probabilities of the taken actions, entropies and values under the current
@@ -86,8 +88,13 @@ class ImpalaLearner(PPOLearner):
         n = flat.batch_size[0]
         stats: dict[str, list[float]] = {}
         adv = flat["advantage"].squeeze(-1)
-        if self.cfg.normalize_advantage:  # as PPO does: the sparse task rewards give tiny ones
-            adv = (adv - adv.mean()) / adv.std().clamp_min(1e-6)
+        if self.cfg.normalize_advantage:
+            # scale only: V-trace advantages are already baselined, and centering a batch of
+            # mostly successful episodes would turn half of them into noise of either sign
+            adv = adv / adv.std().clamp_min(1e-6)
+        if self.cfg.lr_decay:  # IMPALA anneals the learning rate linearly to 0
+            for group in self.optim.param_groups:
+                group["lr"] = self.cfg.lr * max(0.0, 1.0 - self.progress)
         size = self.cfg.minibatch_size
         for _ in range(self.cfg.epochs):
             perm = torch.randperm(n, generator=generator)

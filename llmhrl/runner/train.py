@@ -159,6 +159,7 @@ def _loop(cfg, collector, learner, provider, prior_fn, gen, budget, logger, bar,
         lam = lambda_at(steps0 / budget, **cfg.method.lambda_schedule) if provider else 0.0
         batch = collector.collect(cfg.learner.rollout_len, prior_fn, lam)
         last = learner.obs_td(collector.obs)
+        learner.progress = steps0 / budget  # for learners with a schedule (IMPALA's lr)
         learner.advantages(batch, learner.value(last))
         losses = learner.update(batch, gen)
         iteration += 1
