@@ -17,3 +17,20 @@ def tokenize(text: str, vocab: Sequence[str], length: int) -> np.ndarray:
     out = np.zeros(length, dtype=np.int64)
     out[: len(ids)] = ids
     return out
+
+
+class FixedGoal:
+    """A task with one goal text in its own vocabulary (a mixin for the task envs): the goal
+    texts the prior tools enumerate, and the goal's tokens for the policy."""
+
+    goal: str = ""
+    vocab: Sequence[str] = ()
+    goal_length: int = 8
+
+    @classmethod
+    def goal_texts(cls) -> list[str]:
+        return [cls.goal]
+
+    @classmethod
+    def tokenize(cls, text: str, length: int | None = None) -> np.ndarray:
+        return tokenize(text, cls.vocab, length or cls.goal_length)

@@ -20,18 +20,23 @@ from llmhrl.skills.minigrid import minigrid_skills
 from llmhrl.skills.option_env import OptionEnv
 
 
-def bench_option_env(task: str, steps: int = 20000, seed: int = 0) -> dict:
-    rng = np.random.default_rng(seed)
-    env = make_task(task)
+def _bare_rate(env, actions, rng, steps: int, seed: int) -> float:
+    """Random primitive steps/s of a bare env over ``actions``, resets included."""
+    t0 = time.perf_counter()
     env.reset(seed=seed)
-    ep, n, t0 = 0, 0, time.perf_counter()
+    ep, n = 0, 0
     while n < steps:
-        _, _, term, trunc, _ = env.step(int(rng.integers(7)))
+        _, _, term, trunc, _ = env.step(actions[int(rng.integers(len(actions)))])
         n += 1
         if term or trunc:
             ep += 1
             env.reset(seed=seed + ep)
-    bare = n / (time.perf_counter() - t0)
+    return n / (time.perf_counter() - t0)
+
+
+def bench_option_env(task: str, steps: int = 20000, seed: int = 0) -> dict:
+    rng = np.random.default_rng(seed)
+    bare = _bare_rate(make_task(task), list(range(7)), rng, steps, seed)
 
     option = _option_env_rate(OptionEnv(make_task(task), minigrid_skills()), rng, steps, seed)
     return {"task": task, "bare_steps_per_s": bare, "option_env_steps_per_s": option["steps_per_s"],
@@ -93,17 +98,8 @@ def bench_skillhack(task: str, steps: int = 5000, seed: int = 0) -> dict:
 
     rng = np.random.default_rng(seed)
     env = make_task(task).unwrapped
-    t0 = time.perf_counter()
-    env.reset(seed=seed)
-    ep, n = 0, 0
     moves = [env.key(k) for k in b"hjklyubn"]  # random walking: NetHack's cheapest keystrokes
-    while n < steps:
-        _, _, term, trunc, _ = env.step(moves[int(rng.integers(len(moves)))])
-        n += 1
-        if term or trunc:
-            ep += 1
-            env.reset(seed=seed + ep)
-    bare = n / (time.perf_counter() - t0)
+    bare = _bare_rate(env, moves, rng, steps, seed)
     o = _option_env_rate(OptionEnv(make_task(task), skillhack_skills()), rng, steps, seed)
     return {"task": task, "bare_minihack_steps_per_s": bare, "option_env_steps_per_s": o["steps_per_s"],
             "ratio": o["steps_per_s"] / bare, "option_decisions_per_s": o["decisions_per_s"]}

@@ -20,7 +20,7 @@ from gymnasium import spaces
 
 from llmhrl.envs.crafter.caption import caption
 from llmhrl.envs.crafter.game import Game
-from llmhrl.envs.text import tokenize as tokenize_text
+from llmhrl.envs.text import FixedGoal
 
 MATERIALS = (None, *constants.materials)  # crafter's material ids (0 = outside the world)
 MAT_ID = {m: i for i, m in enumerate(MATERIALS)}
@@ -38,17 +38,15 @@ GOAL_VOCAB: tuple[str, ...] = (
 GOAL_TOKENS = 8
 
 
-def tokenize(text: str, length: int = GOAL_TOKENS) -> np.ndarray:
-    return tokenize_text(text, GOAL_VOCAB, length)
 
-
-class CrafterTaskEnv(gym.Env):
+class CrafterTaskEnv(FixedGoal, gym.Env):
     """Base of the Crafter tasks; subclasses name the goal, the target and the plan."""
 
     goal: str = ""
     target: str = ""  # the achievement that is success
     plan: tuple[str, ...] = ()  # the achievements of the task's plan, in order (shaping)
     vocab = GOAL_VOCAB
+    goal_length = GOAL_TOKENS
     metadata = {"render_modes": ["rgb_array"]}
 
     def __init__(self, area: int = 64, length: int = 1000, life_rate: float = 0.5,
@@ -68,7 +66,7 @@ class CrafterTaskEnv(gym.Env):
         self.goal_text = self.goal
         self.success = False
         self.defer_obs = False  # the option env skips observations inside a skill
-        self._goal_tokens = tokenize(self.goal)
+        self._goal_tokens = self.tokenize(self.goal)
 
     # -- the state, for skills, captioner and oracle ------------------------------------
     @property
@@ -90,13 +88,6 @@ class CrafterTaskEnv(gym.Env):
     def count(self, material: str) -> int:
         return int(self.world.count(material)) if material in MAT_ID else 0
 
-    @staticmethod
-    def tokenize(text: str, length: int = GOAL_TOKENS) -> np.ndarray:
-        return tokenize(text, length)
-
-    @classmethod
-    def goal_texts(cls) -> list[str]:
-        return [cls.goal]
 
     def caption(self) -> str:
         """The state as text for the prior: what is near, what the agent has, its status."""

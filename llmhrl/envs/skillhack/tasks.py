@@ -28,7 +28,7 @@ from gymnasium import spaces
 from nle import nethack as nh
 
 from llmhrl.envs.skillhack import levels
-from llmhrl.envs.text import tokenize as tokenize_text
+from llmhrl.envs.text import FixedGoal
 
 OBS_KEYS = ("glyphs", "chars", "blstats", "message", "inv_glyphs", "inv_strs", "inv_letters",
             "inv_oclasses", "tty_chars", "screen_descriptions")
@@ -91,12 +91,13 @@ def _text(a: np.ndarray) -> str:
     return bytes(a).decode("latin-1").split("\x00")[0].strip()
 
 
-class SkillHackTaskEnv(gym.Env):
+class SkillHackTaskEnv(FixedGoal, gym.Env):
     """Base of the SkillHack tasks; subclasses give the level, the goal and the oracle."""
 
     goal: str = ""
     character = "cav-hum-neu-mal"  # MiniHack's default for its skill tasks
     vocab = GOAL_VOCAB
+    goal_length = GOAL_TOKENS
     metadata = {"render_modes": ["ansi"]}
 
     def __init__(self, max_steps: int = 300, render_mode: str | None = None):
@@ -115,7 +116,7 @@ class SkillHackTaskEnv(gym.Env):
         })
         self.action_space = spaces.Discrete(len(self.actions))
         self.goal_text = self.goal
-        self._goal_tokens = tokenize(self.goal)
+        self._goal_tokens = self.tokenize(self.goal)
         self.success = False
         self.obs: dict[str, np.ndarray] = {}
         self._seed = 0
@@ -137,13 +138,6 @@ class SkillHackTaskEnv(gym.Env):
     def oracle_subtask(self) -> str:  # pragma: no cover - abstract
         raise NotImplementedError
 
-    @classmethod
-    def goal_texts(cls) -> list[str]:
-        return [cls.goal]
-
-    @staticmethod
-    def tokenize(text: str, length: int = GOAL_TOKENS) -> np.ndarray:
-        return tokenize(text, length)
 
     # -- the game state, for skills, captioner and oracle --------------------------------
     def key(self, key: int) -> int:
@@ -280,9 +274,6 @@ class SkillHackTaskEnv(gym.Env):
         for a in state["keys"]:
             self.step(a)
 
-
-def tokenize(text: str, length: int = GOAL_TOKENS) -> np.ndarray:
-    return tokenize_text(text, GOAL_VOCAB, length)
 
 
 class BattleEnv(SkillHackTaskEnv):

@@ -26,7 +26,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from llmhrl.envs.text import tokenize as tokenize_text
+from llmhrl.envs.text import FixedGoal
 
 ZONES = ("A", "B", "C")
 HELD = 3
@@ -40,15 +40,13 @@ GOAL_VOCAB = ("<pad>", "<unk>", "put", "the", "red", "and", "green", "blocks", "
 GOAL_TOKENS = 8
 
 
-def tokenize(text: str, length: int = GOAL_TOKENS) -> np.ndarray:
-    return tokenize_text(text, GOAL_VOCAB, length)
 
-
-class BlockWorldEnv(gym.Env):
+class BlockWorldEnv(FixedGoal, gym.Env):
     """Base of the two block tasks; subclasses give the layout, success and the oracle."""
 
     goal = ""
     vocab = GOAL_VOCAB
+    goal_length = GOAL_TOKENS
     tray: int | None = None
 
     def __init__(self, tray_zone: int = 2, max_steps: int = 60, layout_seed: int | None = 0):
@@ -60,7 +58,7 @@ class BlockWorldEnv(gym.Env):
         })
         self.action_space = spaces.Discrete(len(ACTIONS))
         self.goal_text = self.goal
-        self._goal_tokens = tokenize(self.goal)
+        self._goal_tokens = self.tokenize(self.goal)
         self.arm, self.holding, self.loc = 0, NOTHING, {RED: 0, GREEN: 1}
         self.success = False
         self.steps = 0
@@ -90,13 +88,6 @@ class BlockWorldEnv(gym.Env):
         held = "nothing" if self.holding == NOTHING else f"the {COLORS[self.holding]} block"
         return f"The arm is over zone {ZONES[self.arm]}, holding {held}; " + ", ".join(parts) + "."
 
-    @classmethod
-    def goal_texts(cls) -> list[str]:
-        return [cls.goal]
-
-    @staticmethod
-    def tokenize(text: str, length: int = GOAL_TOKENS) -> np.ndarray:
-        return tokenize(text, length)
 
     has_tray = False
 
