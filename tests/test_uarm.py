@@ -352,3 +352,46 @@ def test_manual_estimator_asks_until_it_understands():
 
     answers = iter(["x", "b", "H"])
     assert ManualEstimator(ask=lambda q: next(answers)).estimate() == (GREEN, 1, HELD)
+
+
+def test_robot_loop_runs_a_trained_table_on_the_fake_arm(arm, tiny_cfg, tmp_path):
+    """The trained greedy table drives the arm over the pty, skill by skill, until the blocks are
+    swapped; the blocks' state comes from an estimator after every primitive."""
+    import torch
+
+    from llmhrl.robot.estimators import StateEstimator
+    from llmhrl.robot.run import RealBlockWorld, run_policy
+    from llmhrl.runner import build
+    from llmhrl.runner.tabular import make_learner
+    from llmhrl.runner.train import train
+
+    cfg = tiny_cfg("env=uarm", "task=swap_blocks", "learner=qlearning", "prior=simulated",
+                   "prior.error_rate=0.0", "train.episodes=60", "eval.episodes=5")
+    assert train(cfg, tmp_path)["success_rate"] == 1.0
+    learner = make_learner(cfg, 8)
+    learner.load_state_dict(torch.load(tmp_path / "checkpoint.pt", weights_only=False)["learner"])
+    driver, fake = arm()
+    sim = make_task("swap_blocks", layout_seed=0).unwrapped  # the table's blocks
+    sim.reset(seed=0)
+    sim.set_state((driver.zone(), NOTHING, sim.loc[RED], sim.loc[GREEN]))
+
+    class Table(StateEstimator):
+        def estimate(self):
+            return sim.holding, sim.loc[RED], sim.loc[GREEN]
+
+    world = RealBlockWorld(driver, Table(), make_task("swap_blocks", layout_seed=0).unwrapped)
+    world.task.reset(seed=0)
+    world.refresh()
+    real_step = world.step
+
+    def step(a):  # the blocks move as the arm moves them
+        sim.transition(a)
+        real_step(a)
+
+    world.step = step
+    asked = []
+    rng = np.random.default_rng(0)
+    solved = run_policy(world, build.skill_library(cfg), lambda obs: learner.greedy(obs, rng),
+                        lambda q: asked.append(q) or True, echo=lambda *_: None)
+    assert solved and sim._solved() and 6 <= len(asked) <= 8  # three picks and places (and moves)
+    assert sum(line == "M2231 V1" for line in fake.lines) == 3
