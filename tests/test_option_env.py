@@ -44,3 +44,21 @@ def test_max_decisions_truncates():
     bad = env.library.index["drop"]
     outs = [env.step(bad) for _ in range(3)]
     assert [o[3] for o in outs] == [False, False, True]
+
+
+def test_option_env_from_an_older_checkpoint_gets_its_trajectory_words():
+    """An env pickled before skills reported outcomes (no ``traj_words``) still loads."""
+    import pickle
+
+    from llmhrl.envs import make_task
+    from llmhrl.skills.minigrid import minigrid_skills
+    from llmhrl.skills.option_env import OptionEnv
+
+    env = OptionEnv(make_task("unlock_reach"), minigrid_skills())
+    env.reset(seed=0)
+    env.traj = [env.library.index["pick:green:key"]]
+    state = env.__dict__.copy()
+    del state["traj_words"]
+    old = OptionEnv.__new__(OptionEnv)
+    old.__setstate__(pickle.loads(pickle.dumps(state)))
+    assert old.l_traj == "pick:green:key"

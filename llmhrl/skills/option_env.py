@@ -47,6 +47,11 @@ class OptionEnv:
         # An env with observe() can skip encoding the observations inside an option.
         self._lazy = hasattr(env.unwrapped, "observe")
 
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        if "traj_words" not in state:  # a checkpoint written before skills reported outcomes
+            self.traj_words = [self.library.descriptions[i] for i in self.traj]
+
     @property
     def n_actions(self) -> int:
         return len(self.library)
