@@ -81,25 +81,15 @@ def _impala(tiny_cfg, out, *extra):
     return [json.loads(line) for line in (out / "metrics.jsonl").read_text().splitlines()]
 
 
-FLOATS = ("loss_objective", "loss_critic", "entropy", "rho")
-
-
 def _strip(rows):
-    """The metrics that must repeat exactly: every counter, success and return. The loss values
-    are compared separately with a tolerance: two runs of the IMPALA learner have been seen to
-    differ there in the 3rd-4th digit while taking the same actions (not yet explained)."""
-    return [{k: v for k, v in r.items() if k != "steps_per_s" and k not in FLOATS} for r in rows]
-
-
-def _close(a, b):
-    return all(np.allclose([r[k] for r in a], [r[k] for r in b], rtol=2e-2, atol=1e-3) for k in FLOATS)
+    return [{k: v for k, v in r.items() if k != "steps_per_s"} for r in rows]
 
 
 def test_impala_trains_end_to_end_and_is_deterministic(tiny_cfg, tmp_path):
     a = _impala(tiny_cfg, tmp_path / "a")
     b = _impala(tiny_cfg, tmp_path / "b")
     assert a[-1]["env_steps"] >= 1200 and "rho" in a[-1] and a[-1]["prior_queries"] > 0
-    assert _strip(a) == _strip(b) and _close(a, b)  # actor timing does not change the metrics
+    assert _strip(a) == _strip(b)  # actor timing does not change the metrics
     ev = json.loads((tmp_path / "a" / "eval.json").read_text())
     assert ev["train_prior"] == "simulated(error_rate=0.1)"
 
@@ -124,5 +114,4 @@ def test_impala_resumes_to_the_same_metrics(tiny_cfg, tmp_path, monkeypatch):
         _impala(tiny_cfg, tmp_path / "cut")
     assert torch.load(tmp_path / "cut" / "checkpoint.pt", weights_only=False)["iteration"] == 4
     monkeypatch.setattr(ActorPool, "collect", real)
-    resumed = _impala(tiny_cfg, tmp_path / "cut")
-    assert _strip(resumed) == _strip(full) and _close(resumed, full)
+    assert _strip(_impala(tiny_cfg, tmp_path / "cut")) == _strip(full)

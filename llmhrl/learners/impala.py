@@ -137,6 +137,17 @@ def vtrace(gamma, log_pi, log_mu, value, next_value, reward, done, terminated, r
 PartsFn = Callable[..., tuple]  # (*args) -> (envs, learner, prior_fn, provider) in the actor
 
 
+def _send(conn, obj) -> None:
+    """Pickle by value. ``Connection.send`` would use torch's multiprocessing reductions, which
+    pass tensors as shared memory: the actors would then read the learner's live parameters
+    while it updates them, and a run would depend on process timing."""
+    conn.send_bytes(pickle.dumps(obj))
+
+
+def _recv_obj(conn):
+    return pickle.loads(conn.recv_bytes())
+
+
 def _actor_main(conn, parts_fn: PartsFn, parts_args: tuple, seed: int, state: bytes | None) -> None:
     torch.set_num_threads(1)
     torch.manual_seed(seed)  # the actor's action sampling
@@ -151,7 +162,7 @@ def _actor_main(conn, parts_fn: PartsFn, parts_args: tuple, seed: int, state: by
         collector = Collector(envs, learner, envs[0].n_actions, seed=seed)
     collector.learner = learner
     while True:
-        msg = conn.recv()
+        msg = _recv_obj(conn)
         if msg[0] == "collect":
             _, weights, lam, steps = msg
             learner.load_state_dict(weights)
@@ -159,17 +170,17 @@ def _actor_main(conn, parts_fn: PartsFn, parts_args: tuple, seed: int, state: by
             try:
                 batch = collector.collect(steps, prior_fn, lam)
             except Exception as e:  # e.g. the prior became unreachable: the learner re-raises it
-                conn.send({"error": e})
+                _send(conn, {"error": e})
                 break
             now = dict(provider.stats.__dict__) if provider is not None else {}
             delta = {k: v - reported.get(k, 0) for k, v in now.items()}
             reported = now
-            conn.send({"batch": batch, "episodes": collector.drain(), "obs": collector.obs,
-                       "env_steps": collector.env_steps - steps0, "prior": delta})
+            _send(conn, {"batch": batch, "episodes": collector.drain(), "obs": collector.obs,
+                         "env_steps": collector.env_steps - steps0, "prior": delta})
         elif msg[0] == "state":
             collector.learner = None
             prior_state = provider.state() if provider is not None else None
-            conn.send(pickle.dumps((collector, torch.get_rng_state(), prior_state, reported)))
+            _send(conn, pickle.dumps((collector, torch.get_rng_state(), prior_state, reported)))
             collector.learner = learner
         else:
             break
@@ -217,7 +228,7 @@ class ActorPool:
 
     def _recv(self, j: int) -> dict:
         try:
-            out = self._conns[j].recv()
+            out = _recv_obj(self._conns[j])
         except EOFError:
             raise RuntimeError(f"actor process {j} died (exit code {self._procs[j].exitcode}); "
                                f"rerun the same command to resume from the last checkpoint") from None
@@ -228,7 +239,7 @@ class ActorPool:
     def close(self) -> None:
         for conn in self._conns:
             try:
-                conn.send(("stop",))
+                _send(conn, ("stop",))
             except (BrokenPipeError, OSError):
                 pass
         for p in self._procs:
@@ -249,7 +260,7 @@ class ActorPool:
         if self.awaiting:
             weights = self.learner.policy_state()
             for j in sorted(self.awaiting):
-                self._conns[j].send(("collect", weights, lam, steps))
+                _send(self._conns[j], ("collect", weights, lam, steps))
             self.awaiting.clear()
         j, self.next = self.next, (self.next + 1) % self.num_actors
         out = self.buffer.pop(j) if j in self.buffer else self._recv(j)
@@ -276,7 +287,7 @@ class ActorPool:
                 if j not in self.awaiting and j not in self.buffer:
                     self.buffer[j] = self._recv(j)
             for j in range(self.num_actors):
-                self._conns[j].send(("state",))
+                _send(self._conns[j], ("state",))
                 states[j] = self._recv(j)
         keep = ("parts_fn", "parts_args", "num_actors", "seed", "buffer", "awaiting", "next", "steps",
                 "finished", "obs", "prior_totals")
