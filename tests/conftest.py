@@ -35,3 +35,19 @@ def run_cli(*args, timeout=300):
     """Run ``llmhrl`` in a subprocess, as a user would."""
     return subprocess.run([sys.executable, "-m", "llmhrl.cli", *args], capture_output=True,
                           text=True, timeout=timeout)
+
+
+def crash_on(monkeypatch, cls, method: str, call: int):
+    """Make ``cls.method`` raise KeyboardInterrupt on its ``call``-th call (a killed run);
+    returns the undo function that restores the real method."""
+    real = getattr(cls, method)
+    calls = {"n": 0}
+
+    def crash(self, *a, **k):
+        calls["n"] += 1
+        if calls["n"] == call:
+            raise KeyboardInterrupt
+        return real(self, *a, **k)
+
+    monkeypatch.setattr(cls, method, crash)
+    return lambda: monkeypatch.setattr(cls, method, real)

@@ -7,6 +7,7 @@ import pytest
 import torch
 
 from llmhrl.learners.impala import vtrace
+from tests.conftest import crash_on
 from llmhrl.runner import build
 from llmhrl.runner.train import train
 
@@ -100,18 +101,9 @@ def test_impala_resumes_to_the_same_metrics(tiny_cfg, tmp_path, monkeypatch):
     from llmhrl.learners.impala import ActorPool
 
     full = _impala(tiny_cfg, tmp_path / "full")
-    real = ActorPool.collect
-    calls = {"n": 0}
-
-    def crash(self, *a, **k):
-        calls["n"] += 1
-        if calls["n"] == 6:
-            raise KeyboardInterrupt
-        return real(self, *a, **k)
-
-    monkeypatch.setattr(ActorPool, "collect", crash)
+    undo = crash_on(monkeypatch, ActorPool, "collect", 6)
     with pytest.raises(KeyboardInterrupt):
         _impala(tiny_cfg, tmp_path / "cut")
     assert torch.load(tmp_path / "cut" / "checkpoint.pt", weights_only=False)["iteration"] == 4
-    monkeypatch.setattr(ActorPool, "collect", real)
+    undo()
     assert _strip(_impala(tiny_cfg, tmp_path / "cut")) == _strip(full)

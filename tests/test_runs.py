@@ -5,7 +5,7 @@ import pytest
 
 from llmhrl.learners import rollout
 from llmhrl.runner.train import train
-from tests.conftest import TINY, run_cli
+from tests.conftest import TINY, crash_on, run_cli
 
 VOLATILE = {"steps_per_s"}
 
@@ -53,20 +53,11 @@ def test_interrupted_run_resumes_to_the_same_result(tiny_cfg, tmp_path, monkeypa
     cfg = tiny_cfg("prior=simulated", "train.checkpoint_every=2", "train.env_steps=3000")
     train(cfg, tmp_path / "full")
 
-    real = rollout.Collector.collect
-    calls = {"n": 0}
-
-    def crash(self, *a, **k):
-        calls["n"] += 1
-        if calls["n"] == 6:
-            raise KeyboardInterrupt
-        return real(self, *a, **k)
-
-    monkeypatch.setattr(rollout.Collector, "collect", crash)
+    undo = crash_on(monkeypatch, rollout.Collector, "collect", 6)
     with pytest.raises(KeyboardInterrupt):
         train(cfg, tmp_path / "cut")
     assert not (tmp_path / "cut" / "eval.json").exists()
-    monkeypatch.setattr(rollout.Collector, "collect", real)
+    undo()
     train(cfg, tmp_path / "cut")
     assert _metrics(tmp_path / "full") == _metrics(tmp_path / "cut")
     assert _eval(tmp_path / "full") == _eval(tmp_path / "cut")

@@ -13,6 +13,7 @@ from llmhrl.envs.uarm.blocks import GREEN, GRIP, HELD, MOVE_A, NOTHING, RED, REL
 from llmhrl.learners.qlearning import QConfig, TabularQ
 from llmhrl.skills.option_env import OptionEnv
 from llmhrl.skills.uarm import uarm_skills
+from tests.conftest import crash_on
 
 
 def valid_states():
@@ -149,18 +150,10 @@ def test_qlearning_run_end_to_end_and_resume(tiny_cfg, tmp_path, monkeypatch):
     train(cfg, tmp_path / "full")
     rows = [json.loads(x) for x in (tmp_path / "full" / "metrics.jsonl").read_text().splitlines()]
     assert len(rows) == 30 and rows[0]["prior"] == "simulated(error_rate=0.1)"
-    real, calls = qlearning.TabularQ.update, {"n": 0}
-
-    def crash(self, *a, **k):
-        calls["n"] += 1
-        if calls["n"] == 90:
-            raise KeyboardInterrupt
-        return real(self, *a, **k)
-
-    monkeypatch.setattr(qlearning.TabularQ, "update", crash)
+    undo = crash_on(monkeypatch, qlearning.TabularQ, "update", 90)
     with pytest.raises(KeyboardInterrupt):
         train(cfg, tmp_path / "cut")
-    monkeypatch.setattr(qlearning.TabularQ, "update", real)
+    undo()
     train(cfg, tmp_path / "cut")
     assert (tmp_path / "cut" / "metrics.jsonl").read_text() == (tmp_path / "full" / "metrics.jsonl").read_text()
     assert json.loads((tmp_path / "cut" / "eval.json").read_text())["success_rate"] == \
