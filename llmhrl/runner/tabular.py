@@ -18,9 +18,11 @@ from tqdm import tqdm
 
 from llmhrl.learners.qlearning import QConfig, TabularQ
 from llmhrl.learners.schedules import lambda_at
+from llmhrl.priors.base import p_cs
 from llmhrl.runner import build
 from llmhrl.runner.evaluate import run_episodes
 from llmhrl.runner.loggers import make_logger
+from llmhrl.runner.train import save_atomic, trim_metrics, write_eval
 
 
 def make_learner(cfg: DictConfig, n_actions: int) -> TabularQ:
@@ -33,7 +35,7 @@ def greedy_policy(learner: TabularQ, seed: int):
     return lambda obs, env: learner.greedy(obs, rng)
 
 
-def train_tabular(cfg: DictConfig, out: Path, write_eval) -> dict:
+def train_tabular(cfg: DictConfig, out: Path) -> dict:
     env = build.option_env(cfg)
     skills = tuple(env.library.descriptions)
     learner = make_learner(cfg, env.n_actions)
@@ -51,10 +53,7 @@ def train_tabular(cfg: DictConfig, out: Path, write_eval) -> dict:
         env.env_steps = state["env_steps"]
         if provider is not None and state["prior"] is not None:
             provider.load_state(state["prior"])
-        lines = metrics.read_text().splitlines()[:start] if metrics.exists() else []
-        metrics.write_text("".join(line + "\n" for line in lines))
-    elif metrics.exists():
-        metrics.unlink()
+    trim_metrics(metrics, start)
 
     logger = make_logger(cfg, out)
     t0 = time.perf_counter()
@@ -66,7 +65,7 @@ def train_tabular(cfg: DictConfig, out: Path, write_eval) -> dict:
         while not done:
             bias = None
             if provider is not None and lam > 0:
-                bias = lam * build.p_cs(provider.answer(build.prior_query(provider, env, skills))).numpy()
+                bias = lam * p_cs(provider.answer(build.prior_query(provider, env, skills))).numpy()
             a = learner.act(obs, bias, rng)
             nxt, r, term, trunc, info = env.step(a)
             learner.update(obs, a, r, info["duration"], nxt, term)
@@ -83,8 +82,7 @@ def train_tabular(cfg: DictConfig, out: Path, write_eval) -> dict:
         if (ep + 1) % int(cfg.train.checkpoint_every) == 0 or ep + 1 == episodes:
             state = {"learner": learner.state_dict(), "rng": pickle.dumps(rng), "episode": ep + 1,
                      "env_steps": env.env_steps, "prior": provider.state() if provider else None}
-            torch.save(state, ckpt.with_suffix(".tmp"))
-            ckpt.with_suffix(".tmp").replace(ckpt)
+            save_atomic(state, ckpt)
 
     eval_env = build.option_env(cfg, shaped=False)
     result = run_episodes(eval_env, greedy_policy(learner, cfg.seed), cfg.eval.episodes, cfg.seed)

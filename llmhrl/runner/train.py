@@ -61,7 +61,7 @@ def _train(cfg: DictConfig, out: Path) -> dict:
     if cfg.learner.name == "qlearning":  # tabular, budgeted in episodes
         from llmhrl.runner.tabular import train_tabular
 
-        return train_tabular(cfg, out, write_eval)
+        return train_tabular(cfg, out)
 
     async_actors = cfg.learner.name == "impala"  # actors build their own envs and prior
     envs = [build.option_env(cfg) for _ in range(1 if async_actors else cfg.learner.num_envs)]
@@ -88,10 +88,7 @@ def _train(cfg: DictConfig, out: Path) -> dict:
         iteration, hl_steps, episodes = state["iteration"], state["hl_steps"], state["episodes"]
         if provider is not None and state.get("prior") is not None:
             provider.load_state(state["prior"])
-        lines = metrics_path.read_text().splitlines()[:iteration] if metrics_path.exists() else []
-        metrics_path.write_text("".join(line + "\n" for line in lines))
-    elif metrics_path.exists():
-        metrics_path.unlink()
+    trim_metrics(metrics_path, iteration)  # 0 when the run starts afresh
 
     logger = make_logger(cfg, out)
     bar = tqdm(total=budget, initial=min(collector.env_steps, budget), unit="step",
@@ -209,9 +206,24 @@ def save_checkpoint(path, learner, collector, gen, iteration, hl_steps, episodes
         "episodes": episodes,
         "prior": provider.state() if provider else None,
     }
+    save_atomic(state, path)
+
+
+def save_atomic(state: dict, path: Path) -> None:
+    """``torch.save`` through a temporary file: a killed process never leaves a half-written
+    checkpoint."""
     tmp = path.with_suffix(".tmp")
     torch.save(state, tmp)
-    tmp.replace(path)  # atomic: a killed process never leaves a half-written checkpoint
+    tmp.replace(path)
+
+
+def trim_metrics(path: Path, keep: int) -> None:
+    """Keep the first ``keep`` lines of a run's metrics (those of its checkpoint; none when it
+    starts afresh), so a resumed run appends where its checkpoint left off."""
+    if not path.exists():
+        return
+    lines = path.read_text().splitlines()[:keep]
+    path.write_text("".join(line + "\n" for line in lines))
 
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="config")
