@@ -11,7 +11,7 @@ from minihack import LevelGenerator
 from llmhrl.envs.skillhack.tasks import CLASS_ID, S_LAVA, BattleEnv, FrozenLavaCrossEnv, SkillHackTaskEnv
 from llmhrl.skills.base import SkillStatus
 from llmhrl.skills.option_env import OptionEnv
-from llmhrl.skills.skillhack import DESCRIPTIONS, skillhack_skills
+from llmhrl.skills.skillhack import skillhack_skills
 
 TASKS = ("battle", "frozen_lava_cross")
 
@@ -52,7 +52,6 @@ def test_the_papers_skills_with_their_descriptions():
     lib = skillhack_skills()
     assert lib.descriptions == ["ApplyFrostHorn", "Eat", "Fight", "NavigateLava", "PickUp", "PutOn",
                                 "TakeOff", "Unlock", "Wear", "Wield", "ZapWandOfCold"]
-    assert DESCRIPTIONS["Wield"] == "Wield a sword."
 
 
 def test_battle_skills_pick_wield_fight():

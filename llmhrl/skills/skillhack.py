@@ -38,32 +38,23 @@ DIRS = {(-1, 0): ord("k"), (1, 0): ord("j"), (0, 1): ord("l"), (0, -1): ord("h")
         (-1, 1): ord("u"), (-1, -1): ord("y"), (1, 1): ord("n"), (1, -1): ord("b")}
 ORTHO = ((-1, 0), (1, 0), (0, 1), (0, -1))
 MORE, WAIT, FIGHT = 13, ord("s"), ord("F")  # s = search: a harmless one-turn wait
-
-DESCRIPTIONS = {
-    "ApplyFrostHorn": "Use a frost horn to freeze some lava.",
-    "Eat": "Eat an apple.",
-    "Fight": "Hit a monster.",
-    "NavigateLava": "Reach the staircase past random lava patches.",
-    "PickUp": "Pick up a random item.",
-    "PutOn": "Put on an amulet or towel.",
-    "TakeOff": "Take off clothes.",
-    "Unlock": "Use a key to unlock a locked door.",
-    "Wear": "Wear a robe.",
-    "Wield": "Wield a sword.",
-    "ZapWandOfCold": "Use a wand of cold to freeze lava.",
-}
+FLOOR_CMAP = np.zeros(257, dtype=bool)  # indexed by a map symbol; -1 (no symbol) is the last
+FLOOR_CMAP[list(FLOOR)] = True
 
 
 def item_words(text: str) -> str:
-    """The game's inventory text without letter, charges or state: "a silver saber"."""
-    text = re.sub(r"^[a-zA-Z$] - ", "", text).rstrip(".")
+    """The game's inventory text without charges or state: "a silver saber"."""
     return re.sub(r"\s*\([^)]*\)", "", text).strip()
+
+
+def items_on_floor(env) -> np.ndarray:
+    cls = env.classes()
+    return (cls >= CLASS_ID["weapon"]) & (cls <= CLASS_ID["object"])
 
 
 def walkable(env) -> np.ndarray:
     """Cells a path may cross: floor-like map symbols and items lying on the floor."""
-    cmap, cls = env.cmap(), env.classes()
-    ok = np.isin(cmap, list(FLOOR)) | ((cls >= CLASS_ID["weapon"]) & (cls <= CLASS_ID["object"]))
+    ok = FLOOR_CMAP[env.cmap()] | items_on_floor(env)
     ok[env.hero] = True
     return ok
 
@@ -107,7 +98,6 @@ class NetHackSkill(Skill):
 
     def __init__(self, name: str, budget: int = 40):
         super().__init__(name, budget)
-        self.summary = DESCRIPTIONS[name]
         self.outcome: str | None = None
 
     def begin(self, env) -> None:
@@ -144,16 +134,11 @@ class PickUp(NetHackSkill):
             if new:
                 self.outcome = "picked up " + item_words(new[0]["text"])
                 return SkillStatus.SUCCESS
-            if "Pick up what?" in env.render():  # two items share the cell: take the first
-                self.keys = [ord("a"), MORE]
-                return env.key(self.keys.pop(0))
-            return SkillStatus.FAILURE
+            return SkillStatus.FAILURE  # nothing here (MiniHack's skill envs have no pile menus)
         if self.on_item:
             self.sent = True
             return env.key(ord(","))
-        cls = env.classes()
-        items = (cls >= CLASS_ID["weapon"]) & (cls <= CLASS_ID["object"])
-        path = bfs(env, items)
+        path = bfs(env, items_on_floor(env))
         if not path:
             return SkillStatus.FAILURE
         self.on_item = len(path) == 1

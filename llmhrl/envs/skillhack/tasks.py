@@ -20,7 +20,6 @@ a checkpointed run resumes in the same game state.
 from __future__ import annotations
 
 import functools
-import re
 
 import gymnasium as gym
 import numpy as np
@@ -47,22 +46,24 @@ _OCLASS = {nh.WEAPON_CLASS: "weapon", nh.WAND_CLASS: "wand", nh.TOOL_CLASS: "too
            nh.FOOD_CLASS: "food", nh.ARMOR_CLASS: "armor", nh.AMULET_CLASS: "amulet"}
 
 
-def _glyph_classes() -> np.ndarray:
+def _glyph_tables() -> tuple[np.ndarray, np.ndarray]:
+    """Per glyph: its symbol class (CLASSES) and its NetHack map symbol (-1 for none)."""
     lut = np.zeros(nh.MAX_GLYPH + 1, dtype=np.uint8)
+    cmap = np.full(nh.MAX_GLYPH + 1, -1, dtype=np.int16)
     for g in range(nh.MAX_GLYPH):
         if nh.glyph_is_monster(g):
             lut[g] = CLASS_ID["monster"]
         elif nh.glyph_is_object(g):
             lut[g] = CLASS_ID[_OCLASS.get(ord(nh.objclass(nh.glyph_to_obj(g)).oc_class), "object")]
         elif nh.glyph_is_cmap(g):
-            s = nh.glyph_to_cmap(g)
+            s = cmap[g] = nh.glyph_to_cmap(g)
             lut[g] = (CLASS_ID["lava"] if s == S_LAVA else CLASS_ID["stairs"] if s == S_DNSTAIR
                       else CLASS_ID["door"] if s in S_DOORS else CLASS_ID["floor"] if s in FLOOR
                       else CLASS_ID["wall"] if 1 <= s <= 11 else 0)
-    return lut
+    return lut, cmap
 
 
-GLYPH_CLASS = _glyph_classes()
+GLYPH_CLASS, GLYPH_CMAP = _glyph_tables()
 MAP_SHAPE = (9, 21)  # every level fits; the level's bounding box is centered in it
 
 # the items the tasks and skills are about, in the order of the "inventory" observation, named as
@@ -83,8 +84,13 @@ GOAL_TOKENS = 8
 @functools.lru_cache(maxsize=4096)
 def item_kind(text: str) -> str | None:
     """The kind (one of ITEM_KINDS) of a carried item from the game's text for it."""
-    text = re.sub(r"^[a-zA-Z$] - ", "", text).lower()
+    text = text.lower()
     return next((kind for kind, words in _KIND_WORDS if any(w in text for w in words)), None)
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
 
 
 def _text(a: np.ndarray) -> str:
@@ -122,7 +128,7 @@ class SkillHackTaskEnv(FixedGoal, gym.Env):
         self._seed = 0
         self._keys: list[int] = []  # actions of the current episode (for pickling)
         self._box = (slice(0, MAP_SHAPE[0]), slice(0, MAP_SHAPE[1]))
-        self._inventory: list[dict] | None = None
+        self._cache: dict = {}  # what is derived from the current game step (inventory, maps)
         self.defer_obs = False  # the option env skips observations inside a skill
 
     # -- subclass hooks ----------------------------------------------------------------
@@ -137,7 +143,6 @@ class SkillHackTaskEnv(FixedGoal, gym.Env):
 
     def oracle_subtask(self) -> str:  # pragma: no cover - abstract
         raise NotImplementedError
-
 
     # -- the game state, for skills, captioner and oracle --------------------------------
     def key(self, key: int) -> int:
@@ -165,9 +170,9 @@ class SkillHackTaskEnv(FixedGoal, gym.Env):
 
     def inventory(self) -> list[dict]:
         """Carried items: letter, the game's text, kind, object class and whether in use."""
-        if self._inventory is None:  # parsed once per game step
-            self._inventory = self._parse_inventory()
-        return self._inventory
+        if "inventory" not in self._cache:  # parsed once per game step
+            self._cache["inventory"] = self._parse_inventory()
+        return self._cache["inventory"]
 
     def _parse_inventory(self) -> list[dict]:
         items = []
@@ -185,18 +190,20 @@ class SkillHackTaskEnv(FixedGoal, gym.Env):
         return [it for it in self.inventory() if it["kind"] == kind]
 
     def cmap(self) -> np.ndarray:
-        """[21, 79] NetHack map symbol per cell (-1 where the cell shows no map feature)."""
-        g = self.obs["glyphs"]
-        out = np.full(g.shape, -1, dtype=np.int16)
-        is_cmap = (g >= nh.GLYPH_CMAP_OFF) & (g < nh.GLYPH_CMAP_OFF + 87)
-        out[is_cmap] = g[is_cmap] - nh.GLYPH_CMAP_OFF
-        return out
+        """[21, 79] NetHack map symbol per cell (-1 where the cell shows no map feature); read-only,
+        computed once per game step."""
+        if "cmap" not in self._cache:
+            self._cache["cmap"] = _frozen(GLYPH_CMAP[self.obs["glyphs"]])
+        return self._cache["cmap"]
 
     def classes(self) -> np.ndarray:
-        """[21, 79] symbol classes of the map (CLASSES), the hero marked as such."""
-        c = GLYPH_CLASS[self.obs["glyphs"]]
-        c[self.hero] = CLASS_ID["hero"]
-        return c
+        """[21, 79] symbol classes of the map (CLASSES), the hero marked as such; read-only,
+        computed once per game step."""
+        if "classes" not in self._cache:
+            c = GLYPH_CLASS[self.obs["glyphs"]]
+            c[self.hero] = CLASS_ID["hero"]
+            self._cache["classes"] = _frozen(c)
+        return self._cache["classes"]
 
     def count(self, cls: str) -> int:
         return int((self.classes() == CLASS_ID[cls]).sum())
@@ -238,7 +245,7 @@ class SkillHackTaskEnv(FixedGoal, gym.Env):
         self._seed, self._keys = int(seed), []
         self.nle.seed(core=self._seed, disp=self._seed + 1, reseed=False)
         self.obs, _ = self.nle.reset()
-        self._inventory = None
+        self._cache = {}
         self.success = False
         self._start()
         self._frame()
@@ -247,12 +254,16 @@ class SkillHackTaskEnv(FixedGoal, gym.Env):
     def _start(self) -> None:
         """Episode-start bookkeeping of a task (e.g. the lava count)."""
 
+    def _lost(self) -> bool:
+        """Whether the task can no longer be solved (the episode then ends, unsuccessful)."""
+        return False
+
     def step(self, action: int):
         self._keys.append(int(action))
         self.obs, reward, terminated, truncated, info = self.nle.step(int(action))
-        self._inventory = None
+        self._cache = {}
         self.success = self.success or self._succeeded(float(reward))
-        terminated = bool(terminated or self.success)
+        terminated = bool(terminated or self.success or self._lost())
         truncated = bool(truncated and not terminated)
         obs = None if self.defer_obs else self.observe()
         return obs, float(self.success), terminated, truncated, {"success": self.success}
@@ -273,7 +284,6 @@ class SkillHackTaskEnv(FixedGoal, gym.Env):
         self._np_random = state["np_random"]
         for a in state["keys"]:
             self.step(a)
-
 
 
 class BattleEnv(SkillHackTaskEnv):
@@ -300,9 +310,8 @@ class BattleEnv(SkillHackTaskEnv):
     def _start(self) -> None:
         self.killed = False
 
-    def step(self, action: int):
-        obs, reward, terminated, truncated, info = super().step(action)
-        return obs, reward, terminated or self.killed, truncated and not self.killed, info
+    def _lost(self) -> bool:
+        return self.killed  # killed without the saber
 
     def _sword(self) -> dict | None:
         swords = self.find_items("sword")
