@@ -304,8 +304,7 @@ def robot_run(
                        for k, v in robot.items()})
     rng = np.random.default_rng(0)
     task = make_task(cfg.task.name, **OmegaConf.to_container(cfg.env.game, resolve=True)).unwrapped
-    task.reset(seed=0)
-    try:
+    try:  # the episode starts from the table as the estimator reads it
         driver = UArmDriver(port, arm)
         world = RealBlockWorld(driver, ManualEstimator(), task)
         ok = run_policy(world, library, lambda obs: learner.greedy(obs, rng),

@@ -241,7 +241,6 @@ def test_driver_sends_the_gcode_of_each_skill(arm):
             return sim.holding, sim.loc[RED], sim.loc[GREEN]
 
     world = RealBlockWorld(driver, Mirror(), DeskCleanUpEnv())
-    world.task.reset(seed=0)
     lib = uarm_skills()
     fake.lines.clear()
     skill = lib[lib.index["pick red block"]]
@@ -373,8 +372,6 @@ def test_robot_loop_runs_a_trained_table_on_the_fake_arm(arm, tiny_cfg, tmp_path
             return sim.holding, sim.loc[RED], sim.loc[GREEN]
 
     world = RealBlockWorld(driver, Table(), make_task("swap_blocks", layout_seed=0).unwrapped)
-    world.task.reset(seed=0)
-    world.refresh()
     real_step = world.step
 
     def step(a):  # the blocks move as the arm moves them

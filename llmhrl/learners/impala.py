@@ -60,8 +60,8 @@ class ImpalaLearner(PPOLearner):
     progress = 0.0  # fraction of the budget spent, set by the training loop (lr schedule)
 
     def _terms(self, td: TensorDict):
-        """Log-probabilities of the taken actions, entropies and values under the current
-        parameters, with the rollout's stored ``prior_bias``."""
+        """Log-probabilities of every skill and the values under the current parameters, with
+        the rollout's stored ``prior_bias``."""
         td = self.common(td.select(*self.obs_keys, "prior_bias").clone())
         logits = self.actor.module[0](td)["logits"]
         logp = torch.log_softmax(logits, -1)
@@ -117,9 +117,8 @@ class ImpalaLearner(PPOLearner):
         return {k: float(np.mean(v)) for k, v in stats.items()}
 
     def policy_state(self) -> dict:
-        """The weights an actor needs (no optimizer state)."""
-        return {"common": self.common.state_dict(), "actor": self.actor.state_dict(),
-                "critic": self.critic.state_dict()}
+        """The weights an actor needs: the learner's state without the optimizer's."""
+        return {k: v for k, v in self.state_dict().items() if k != "optim"}
 
 
 def vtrace(gamma, log_pi, log_mu, value, next_value, reward, done, terminated, rho_thresh, c_thresh):

@@ -20,11 +20,11 @@ class RealBlockWorld:
     def __init__(self, driver: UArmDriver, estimator: StateEstimator, task_env):
         self.driver, self.estimator, self.task = driver, estimator, task_env
         self.has_tray, self.tray_zone = task_env.has_tray, task_env.tray_zone
-        self.refresh()
+        self.refresh(start=True)  # the table as it is now is the episode's start
 
-    def refresh(self) -> None:
+    def refresh(self, start: bool = False) -> None:
         holding, red, green = self.estimator.estimate()
-        self.task.set_state((self.driver.zone(), holding, red, green))
+        self.task.set_state((self.driver.zone(), holding, red, green), start=start)
 
     def __getattr__(self, name):  # arm, holding, loc, blocks_in, success, observe, caption
         return getattr(self.task, name)

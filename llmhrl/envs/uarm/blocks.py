@@ -40,14 +40,13 @@ GOAL_VOCAB = ("<pad>", "<unk>", "put", "the", "red", "and", "green", "blocks", "
 GOAL_TOKENS = 8
 
 
-
 class BlockWorldEnv(FixedGoal, gym.Env):
     """Base of the two block tasks; subclasses give the layout, success and the oracle."""
 
     goal = ""
     vocab = GOAL_VOCAB
     goal_length = GOAL_TOKENS
-    tray: int | None = None
+    has_tray = False
 
     def __init__(self, tray_zone: int = 2, max_steps: int = 60, layout_seed: int | None = 0):
         self.tray_zone, self.max_steps = int(tray_zone), int(max_steps)
@@ -68,11 +67,17 @@ class BlockWorldEnv(FixedGoal, gym.Env):
     def state(self) -> tuple[int, int, int, int]:
         return self.arm, self.holding, self.loc[RED], self.loc[GREEN]
 
-    def set_state(self, state) -> None:
-        """Put the world in ``state`` (for tests and for the real arm's state estimator)."""
+    def set_state(self, state, start: bool = False) -> None:
+        """Put the world in ``state`` (for tests and for the real arm's state estimator);
+        ``start``: it is an episode's initial layout (the real table's at the first reading)."""
         self.arm, self.holding, red, green = (int(v) for v in state)
         self.loc = {RED: red, GREEN: green}
+        if start:
+            self._begin()
         self.success = self._solved()
+
+    def _begin(self) -> None:
+        """Episode-start bookkeeping of a task (SwapBlocks remembers the start layout)."""
 
     def blocks_in(self, zone: int) -> list[int]:
         return [c for c, z in self.loc.items() if z == zone]
@@ -87,9 +92,6 @@ class BlockWorldEnv(FixedGoal, gym.Env):
             parts.append(f"the {COLORS[c]} block is {where}")
         held = "nothing" if self.holding == NOTHING else f"the {COLORS[self.holding]} block"
         return f"The arm is over zone {ZONES[self.arm]}, holding {held}; " + ", ".join(parts) + "."
-
-
-    has_tray = False
 
     def _solved(self) -> bool:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -126,7 +128,9 @@ class BlockWorldEnv(FixedGoal, gym.Env):
         red, green = self._layout(rng)
         self.arm = int(self.np_random.integers(3))
         self.holding, self.loc, self._top = NOTHING, {RED: red, GREEN: green}, RED
-        self.success, self.steps = False, 0
+        self.steps = 0
+        self._begin()
+        self.success = self._solved()
         return self.observe(), {"goal": self.goal_text}
 
     def step(self, action: int):
@@ -167,18 +171,11 @@ class SwapBlocksEnv(BlockWorldEnv):
 
     goal = "swap the red and green blocks"
 
-    def reset(self, *, seed: int | None = None, options=None):
-        out = super().reset(seed=seed, options=options)
+    def _begin(self) -> None:
         self.start = dict(self.loc)
-        return out
 
     def _solved(self) -> bool:
         return self.loc[RED] == self.start[GREEN] and self.loc[GREEN] == self.start[RED]
-
-    def set_state(self, state) -> None:
-        if not hasattr(self, "start"):
-            self.start = {RED: int(state[2]), GREEN: int(state[3])}
-        super().set_state(state)
 
     def subtasks_done(self) -> int:
         return int(self.loc[GREEN] == self.start[RED]) + int(self.loc[RED] == self.start[GREEN])
