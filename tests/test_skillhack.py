@@ -152,8 +152,8 @@ def test_caption_and_prompt_speak_nethack(tiny_cfg):
     assert "You are a NetHack Agent equipped with the following skills" in text
     assert "Goal: Battle the Monster\nSo far: picked up a silver saber\nObservation: I see" in text
     assert text.endswith("Question: Should I Wield?\nAnswer:")
-    assert isinstance(BattleEnv.goal, str) and FrozenLavaCrossEnv.goal_texts() == [
-        "Reach the staircase past the lava"]
+    assert BattleEnv.goal_texts() == ["Battle the Monster"]
+    assert FrozenLavaCrossEnv.goal_texts() == ["Reach the staircase past the lava"]
 
 
 def test_bench_skillhack_reports_a_ratio():
@@ -161,7 +161,7 @@ def test_bench_skillhack_reports_a_ratio():
 
     out = bench("frozen_lava_cross", steps=300)
     assert out["bare_minihack_steps_per_s"] > 0 and out["option_env_steps_per_s"] > 0
-    assert out["ratio"] == out["option_env_steps_per_s"] / out["bare_minihack_steps_per_s"]
+    assert out["option_decisions_per_s"] < out["option_env_steps_per_s"]  # a skill is >= 1 step
 
 
 class Wardrobe(SkillHackTaskEnv):
