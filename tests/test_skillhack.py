@@ -161,7 +161,7 @@ def test_bench_skillhack_reports_a_ratio():
 
     out = bench("frozen_lava_cross", steps=300)
     assert out["bare_minihack_steps_per_s"] > 0 and out["option_env_steps_per_s"] > 0
-    assert out["option_decisions_per_s"] < out["option_env_steps_per_s"]  # a skill is >= 1 step
+    assert out["option_decisions_per_s"] <= out["option_env_steps_per_s"]  # a skill is >= 1 step
 
 
 class Wardrobe(SkillHackTaskEnv):
