@@ -3,7 +3,7 @@ PY ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 
-.PHONY: install test test-fast bench reproduce-figures prior-quality clean
+.PHONY: install test test-fast bench reproduce-figures prior-quality pretrain-skills clean
 
 # make reproduce-figures            the paper's MiniGrid, Crafter and SkillHack comparisons, offline
 #                                   language-model prior (minilm) and the simulated prior at a
@@ -42,6 +42,10 @@ reproduce-figures:
 	  fi; \
 	  $(BIN)/llmhrl plot multirun/$$exp --out figures/$$exp || exit 1; \
 	done
+
+# retrain the shipped MiniGrid skill weights (llmhrl/skills/weights/minigrid) from scratch
+pretrain-skills:
+	$(BIN)/llmhrl skills pretrain env=minigrid train.force=true --ship llmhrl/skills/weights/minigrid $(ARGS)
 
 prior-quality:
 	$(BIN)/llmhrl train -m experiment=prior_quality $(ARGS)

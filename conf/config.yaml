@@ -6,6 +6,7 @@ defaults:
   - method: llmxhrl
   - prior: minilm
   - learner: ppo
+  - skills: planner
   - logger: jsonl
   - _self_
   - optional experiment: null   # presets in conf/experiment/: llmhrl train -m experiment=fig_minigrid

@@ -260,6 +260,72 @@ def bench(
     typer.echo(json.dumps(bench_learners(task, steps) if learners else run_bench(task, steps), indent=2))
 
 
+skills_app = typer.Typer(help="Learned low-level skills: pretrain them with PPO, evaluate them beside the "
+                         "planner skills. Arguments are Hydra overrides, as for train.",
+                         no_args_is_help=True)
+app.add_typer(skills_app, name="skills")
+
+
+def _skills_cfg(overrides):
+    from llmhrl.runner.pretrain import check
+    from llmhrl.runner.prior_tools import compose_cfg
+
+    cfg = compose_cfg(["skills=learned", *(overrides or [])])
+    types = check(cfg)
+    return cfg, types
+
+
+@skills_app.command("pretrain", context_settings={"allow_extra_args": True, "ignore_unknown_options": True})
+def skills_pretrain(
+    overrides: list[str] = typer.Argument(None, help="Hydra overrides: env=minigrid skills.pretrain.types=[goto] "
+                                          "skills.pretrain.out=DIR skills.pretrain.env_steps=N seed=S"),
+    progress: bool = typer.Option(True, help="progress bar per skill type"),
+    ship: Path = typer.Option(None, help="also copy the frozen weights into this directory (make "
+                              "pretrain-skills ships them into the package)"),
+) -> None:
+    """Pretrain one PPO policy per skill type on sub-task episodes, freeze it and measure it.
+    A finished type is skipped (train.force=true retrains); an interrupted one resumes."""
+    from llmhrl.runner.pretrain import settings, pretrain_all
+    from llmhrl.runner.pretrain import ship as ship_weights
+
+    cfg, _ = _skills_cfg(overrides)
+    metas = pretrain_all(cfg, progress=progress)
+    typer.echo("| skill type | steps | wall s | learned success | planner success |")
+    typer.echo("|---|---|---|---|---|")
+    for t, m in metas.items():
+        typer.echo(f"| {t} | {m['train_env_steps']} | {m['pretrain_wall_s']:.0f} | {m['learned_success']:.3f} "
+                   f"| {m['planner_success']:.3f} |")
+    if ship is not None:
+        for f in ship_weights(Path(settings(cfg).out), ship):
+            typer.echo(f"shipped {f}")
+
+
+@skills_app.command("eval", context_settings={"allow_extra_args": True, "ignore_unknown_options": True})
+def skills_eval(
+    overrides: list[str] = typer.Argument(None, help="Hydra overrides: skills.weights=DIR (default: the "
+                                          "shipped weights) skills.sample=false skills.pretrain.types=[..]"),
+    episodes: int = typer.Option(500, help="fresh seeded sub-task episodes per skill type"),
+    seed: int = typer.Option(0, help="evaluation seed"),
+) -> None:
+    """Each learned skill's success rate and mean length on fresh sub-task episodes, beside the
+    planner skill's on the same episodes."""
+    from llmhrl.runner.pretrain import evaluate_type
+    from llmhrl.skills.learned import load_policies
+
+    cfg, types = _skills_cfg(overrides)
+    try:
+        policies = load_policies(cfg.skills.weights, env=cfg.env.name)
+    except FileNotFoundError as e:
+        raise typer.BadParameter(str(e)) from None
+    typer.echo("| skill type | learned success | learned mean length | planner success | planner mean length |")
+    typer.echo("|---|---|---|---|---|")
+    for t in types:
+        r = evaluate_type(cfg, t, policies[t], episodes, seed)
+        fmt = lambda v: "-" if v is None else f"{v:.1f}"  # noqa: E731
+        typer.echo(f"| {t} | {r['learned_success']:.3f} | {fmt(r['learned_mean_length'])} | "
+                   f"{r['planner_success']:.3f} | {fmt(r['planner_mean_length'])} |")
+
+
 robot_app = typer.Typer(help="Run a trained uArm policy on the real arm.", no_args_is_help=True)
 app.add_typer(robot_app, name="robot")
 

@@ -116,14 +116,15 @@ def test_local_ray_cluster_sweep(tmp_path):
     assert len(list(tmp_path.rglob("eval.json"))) == 2
 
 
-def _synthetic_run(root, task, method, seed, success, curve=None, prior="minilm(all-MiniLM-L6-v2)"):
-    d = root / f"{task}_{method}_seed{seed}"
+def _synthetic_run(root, task, method, seed, success, curve=None, prior="minilm(all-MiniLM-L6-v2)",
+                   skills="planner"):
+    d = root / f"{task}_{method}_{skills}_seed{seed}"
     d.mkdir(parents=True)
     uses_prior = method in ("llmxhrl", "saycan")
     (d / "eval.json").write_text(json.dumps({
         "task": task, "method": method, "seed": seed, "success_rate": success,
         "train_prior": prior if uses_prior else None}))
-    (d / "config.yaml").write_text("prior:\n  name: minilm\ntrain:\n  env_steps: 1000\n")
+    (d / "config.yaml").write_text(f"prior:\n  name: minilm\ntrain:\n  env_steps: 1000\nskills:\n  name: {skills}\n")
     if curve is not None:
         rows = [{"env_steps": 100 * (i + 1), "train_success": s, "prior": prior if uses_prior else None}
                 for i, s in enumerate(curve)]
@@ -155,6 +156,18 @@ def test_plot_draws_figures_and_tables_from_a_synthetic_sweep(tmp_path):
     assert any("Oracle" in line and "1.00" in line for line in table.splitlines())
     assert len(written) == 3
     assert iqm([0.2, 0.9, 1.0, 1.0]) == pytest.approx(0.95)
+
+
+def test_plot_shows_learned_skill_runs_as_their_own_line(tmp_path):
+    sweep = tmp_path / "sweep"
+    for seed in range(2):
+        _synthetic_run(sweep, "key_corridor_v0", "llmxhrl", seed, 1.0, [0.0, 1.0, 1.0, 1.0])
+        _synthetic_run(sweep, "key_corridor_v0", "llmxhrl", seed, 0.5, [0.0, 0.0, 0.5, 0.5], skills="learned")
+    make_figures(sweep, tmp_path / "fig")
+    table = (tmp_path / "fig" / "key_corridor_v0.md").read_text().splitlines()
+    planner = next(line for line in table if line.startswith("| LLMxHRL (ours) |"))
+    learned = next(line for line in table if line.startswith("| LLMxHRL (ours) + learned skills |"))
+    assert "| 2 | 1.00 |" in planner and "| 2 | 0.50 |" in learned
 
 
 def test_plot_cli_and_prior_quality_plot(tmp_path):

@@ -18,12 +18,22 @@ import numpy as np
 
 from llmhrl.analysis.summary import find_runs, steps_to_success
 
-LEARNED_ORDER = ("llmxhrl", "shaped", "vanilla")
-FIXED_ORDER = ("oracle", "saycan")
+SKILLS_SUFFIX = "+learned skills"  # a run with skills=learned is its own line, next to the planner one
+LEARNED_ORDER = ("llmxhrl", "shaped", "vanilla", *(m + SKILLS_SUFFIX for m in ("llmxhrl", "shaped", "vanilla")))
+FIXED_ORDER = ("oracle", "saycan", "oracle" + SKILLS_SUFFIX, "saycan" + SKILLS_SUFFIX)
 COLORS = {"llmxhrl": "tab:blue", "shaped": "tab:green", "vanilla": "tab:orange",
           "oracle": "black", "saycan": "tab:red"}
 LABELS = {"llmxhrl": "LLMxHRL (ours)", "shaped": "Shaped HRL", "vanilla": "Vanilla HRL",
           "oracle": "Oracle", "saycan": "SayCan w/o Aff"}
+
+
+def _label(m: str) -> str:
+    base = m.removesuffix(SKILLS_SUFFIX)
+    return LABELS.get(base, base) + (" + learned skills" if m != base else "")
+
+
+def _color(m: str) -> str:
+    return COLORS.get(m.removesuffix(SKILLS_SUFFIX), "tab:gray")
 
 
 def load_runs(root: Path) -> list[dict]:
@@ -39,7 +49,9 @@ def load_runs(root: Path) -> list[dict]:
         rows = []
         if (d / "metrics.jsonl").exists():
             rows = [json.loads(x) for x in (d / "metrics.jsonl").read_text().splitlines() if x.strip()]
-        runs.append({"dir": d, "task": ev["task"], "method": ev["method"], "seed": ev["seed"],
+        learned_skills = ((cfg.get("skills") or {}).get("name") or "planner") == "learned"
+        method = ev["method"] + (SKILLS_SUFFIX if learned_skills else "")
+        runs.append({"dir": d, "task": ev["task"], "method": method, "seed": ev["seed"],
                      "prior": ev.get("train_prior") or ev.get("prior"), "eval": ev, "rows": rows,
                      "error_rate": (cfg.get("prior") or {}).get("error_rate"),
                      "budget": (cfg.get("train") or {}).get("env_steps"),
@@ -121,12 +133,12 @@ def task_table(runs: list[dict], prior: str, accuracy: dict | None) -> str:
             continue
         final = np.array([r["eval"]["success_rate"] for r in rs])
         lo, hi = bootstrap_ci(final, iqm)
-        if m in FIXED_ORDER:
+        if m in FIXED_ORDER or not any(r["rows"] for r in rs):
             s50 = s90 = "(no training)"
         else:
             s50 = _fmt_steps([steps_to_success(r["rows"], 0.5) for r in rs])
             s90 = _fmt_steps([steps_to_success(r["rows"], 0.9) for r in rs])
-        lines.append(f"| {LABELS.get(m, m)} | {len(rs)} | {final.mean():.2f} | {iqm(final):.2f} "
+        lines.append(f"| {_label(m)} | {len(rs)} | {final.mean():.2f} | {iqm(final):.2f} "
                      f"[{lo:.2f}, {hi:.2f}] | {s50} | {s90} |")
     return "\n".join(lines) + "\n"
 
@@ -146,13 +158,14 @@ def plot_task(runs: list[dict], task: str, prior: str, accuracy: dict | None, ou
         if not rs:
             continue
         mean, lo, hi = band(np.stack([curve(r["rows"], grid) for r in rs]))
-        ax.plot(grid, mean, color=COLORS[m], label=f"{LABELS[m]} ({len(rs)} seeds)")
-        ax.fill_between(grid, lo, hi, color=COLORS[m], alpha=0.2, linewidth=0)
+        style = ":" if m.endswith(SKILLS_SUFFIX) else "-"
+        ax.plot(grid, mean, color=_color(m), linestyle=style, label=f"{_label(m)} ({len(rs)} seeds)")
+        ax.fill_between(grid, lo, hi, color=_color(m), alpha=0.2, linewidth=0)
     for m in FIXED_ORDER:
         rs = [r for r in runs if r["method"] == m]
         if rs:
-            ax.axhline(np.mean([r["eval"]["success_rate"] for r in rs]), color=COLORS[m],
-                       linestyle="--", label=LABELS[m])
+            ax.axhline(np.mean([r["eval"]["success_rate"] for r in rs]), color=_color(m),
+                       linestyle="--" if not m.endswith(SKILLS_SUFFIX) else "-.", label=_label(m))
     ax.set_xlabel("Environment steps (primitive)")
     ax.set_ylabel("Success rate")
     ax.set_ylim(-0.02, 1.02)

@@ -19,6 +19,22 @@ class ConfigError(ValueError):
 
 
 def skill_library(cfg: DictConfig):
+    kind = cfg.get("skills", {}).get("name", "planner")
+    if kind == "learned":
+        if cfg.env.name not in ("minigrid", "crafter"):
+            raise ConfigError(f"skills=learned exists for env=minigrid and env=crafter; env={cfg.env.name} "
+                              f"runs with skills=planner")
+        from llmhrl.skills.learned import learned_minigrid_skills
+        from llmhrl.skills.learned_crafter import learned_crafter_skills
+
+        make = learned_minigrid_skills if cfg.env.name == "minigrid" else learned_crafter_skills
+        try:
+            return make(cfg.skills.weights, budget=cfg.env.skill_budget, sample=cfg.skills.sample,
+                        seed=int(cfg.seed))
+        except FileNotFoundError as e:
+            raise ConfigError(str(e)) from None
+    if kind != "planner":
+        raise ConfigError(f"unknown skills={kind}; choose skills=planner or skills=learned")
     if cfg.env.name == "minigrid":
         from llmhrl.skills.minigrid import minigrid_skills
 

@@ -137,6 +137,7 @@ def write_eval(out: Path, cfg: DictConfig, result: dict, provider, env_steps: in
     and write it as ``eval.json``: the file that marks a run finished."""
     result.update({
         "task": cfg.task.name, "method": cfg.method.name, "seed": int(cfg.seed),
+        "skills": OmegaConf.select(cfg, "skills.name", default="planner"),
         "train_env_steps": env_steps, "train_prior": provider.name if provider else None,
         "train_prior_is_language_model": provider.is_language_model if provider else None,
         "train_wall_s": time.perf_counter() - t0,

@@ -1,0 +1,38 @@
+# Learned skills: frozen PPO policies, one per skill type. MiniGrid: GoToObject, PickupObject,
+# OpenDoor, UnlockDoor, OpenBox, conditioned on the object type and color (llmhrl/skills/learned.py);
+# Crafter: the pickaxe chain's five skills (llmhrl/skills/learned_crafter.py). Same descriptions,
+# preconditions and completion tests as the planner skills they replace.
+name: learned
+weights: null        # directory of <type>.npz/.json; null: the weights shipped in llmhrl/skills/weights/<env>
+sample: true         # sample primitive actions from the policy (argmax can loop forever)
+
+# llmhrl skills pretrain env=minigrid [skills.pretrain.types=[goto]] [skills.pretrain.out=DIR]
+pretrain:
+  types: [goto, pick, open_door, unlock, open_box]
+  out: runs/skills/minigrid   # <out>/<type>/: metrics.jsonl, checkpoint.pt, <type>.npz, <type>.json
+  env_steps: 500000   # primitive steps per skill type
+  init_from: goto     # later types start their observation trunk from this type's (shared navigation)
+  eval_episodes: 500  # fresh sub-task episodes for the success rate written beside the weights
+  shaping: 0.05       # potential-based shaping per step of planner distance to the target
+  step_cost: 0.0      # reward per step (the shaping already prefers short paths)
+  learner:            # PPO (the high-level learner's code) on sub-task episodes
+    lr: 0.0005
+    num_envs: 16
+    rollout_len: 64
+    epochs: 4
+    minibatch_size: 512
+    gamma: 0.99
+    gae_lambda: 0.95
+    clip_epsilon: 0.2
+    entropy_coeff: 0.01
+    critic_coeff: 0.5
+    max_grad_norm: 0.5
+    hidden: 128
+    embed_dim: 4
+  crafter:            # env=crafter: these replace the settings above
+    types: [collect_wood, place_table, make_wood_pickaxe, collect_stone, make_stone_pickaxe]
+    out: runs/skills/crafter
+    env_steps: 150000
+    init_from: collect_wood
+    shaping: 0.02     # per step of distance to the nearest target material (tree, stone, table)
+    eval_episodes: 200

@@ -1,0 +1,261 @@
+"""Pretraining of the learned low-level skills: PPO on sub-task episodes, then freeze.
+
+``llmhrl skills pretrain env=minigrid`` trains one policy per skill type
+(:data:`llmhrl.skills.learned.SKILL_TYPES`) with the high-level PPO learner's code (TorchRL's
+``ClipPPOLoss``, GAE, the same collector) on :class:`~llmhrl.skills.learned.SubtaskEnv`
+episodes, and writes for each type into ``skills.pretrain.out/<type>/``:
+
+- ``metrics.jsonl`` (one line per iteration) and ``checkpoint.pt`` (an interrupted pretraining
+  resumes from it to the same result);
+- ``<type>.npz``: the frozen weights as float16 arrays, and ``<type>.json``: the training config,
+  the wall time and the success rate measured on fresh sub-task episodes.
+
+Copy the ``.npz``/``.json`` pairs to a directory and point ``skills.weights`` at it, or run
+``make pretrain-skills``, which retrains the shipped ones in ``llmhrl/skills/weights/``.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import pickle
+import shutil
+import time
+from dataclasses import fields
+from pathlib import Path
+
+import numpy as np
+import torch
+from omegaconf import DictConfig, OmegaConf
+from tqdm import tqdm
+
+from llmhrl.envs import make_task
+from llmhrl.learners.ppo import PPOConfig, PPOLearner
+from llmhrl.learners.rollout import Collector
+from llmhrl.runner import build
+from llmhrl.runner.train import save_atomic, save_checkpoint, trim_metrics
+from llmhrl.skills.base import SkillStatus
+from llmhrl.skills.learned import SKILL_TYPES, FrozenPolicy, SubtaskEnv, obs_spec
+
+EVAL_SEED_BASE = 7_000_000  # evaluation episodes never start where training episodes did
+
+
+def skill_types(env_name: str) -> dict:
+    if env_name == "minigrid":
+        return SKILL_TYPES
+    if env_name == "crafter":
+        from llmhrl.skills.learned_crafter import CRAFTER_SKILL_TYPES
+
+        return CRAFTER_SKILL_TYPES
+    raise build.ConfigError(f"learned skills exist for env=minigrid and env=crafter, not env={env_name}")
+
+
+def check(cfg: DictConfig) -> list[str]:
+    known = skill_types(cfg.env.name)
+    p = cfg.skills.pretrain
+    types = list(p.types if cfg.env.name == "minigrid" else p.crafter.types)
+    unknown = [t for t in types if t not in known]
+    if unknown:
+        raise build.ConfigError(f"unknown {cfg.env.name} skill type(s) {unknown}; choose from {list(known)}")
+    return types
+
+
+def settings(cfg: DictConfig) -> DictConfig:
+    """The pretraining settings of the config's env (MiniGrid's, with Crafter's overrides)."""
+    p = cfg.skills.pretrain
+    if cfg.env.name == "minigrid":
+        return p
+    return OmegaConf.merge({k: v for k, v in p.items() if k != "crafter"}, p.crafter)
+
+
+def sub_env(cfg: DictConfig, name: str):
+    p = settings(cfg)
+    if cfg.env.name == "crafter":
+        from llmhrl.skills.crafter import crafter_skills
+        from llmhrl.skills.learned_crafter import CRAFTER_SKILL_TYPES, CrafterSubtaskEnv
+
+        game = OmegaConf.to_container(cfg.env.game, resolve=True)
+        return CrafterSubtaskEnv(CRAFTER_SKILL_TYPES[name], lambda t: make_task(t, **game),
+                                 crafter_skills(int(cfg.env.skill_budget)), budget=int(cfg.env.skill_budget),
+                                 shaping=float(p.shaping), step_cost=float(p.step_cost))
+    from llmhrl.skills.minigrid import minigrid_skills
+
+    return SubtaskEnv(SKILL_TYPES[name], make_task, minigrid_skills(budget=int(cfg.env.skill_budget)),
+                      budget=int(cfg.env.skill_budget), shaping=float(p.shaping), step_cost=float(p.step_cost))
+
+
+def _spec(cfg: DictConfig, sub) -> dict:
+    if cfg.env.name == "crafter":
+        from llmhrl.skills.learned_crafter import crafter_obs_spec
+
+        return crafter_obs_spec(sub.env)
+    return obs_spec()
+
+
+def _learner(cfg: DictConfig, n_actions: int, spec: dict | None = None) -> PPOLearner:
+    names = {f.name for f in fields(PPOConfig)}
+    lcfg = PPOConfig(**{k: v for k, v in settings(cfg).learner.items() if k in names}, skill_head=False)
+    return PPOLearner(spec or obs_spec(), n_actions, lcfg)
+
+
+def export(learner: PPOLearner) -> dict[str, np.ndarray]:
+    """The learner's actor as the arrays :class:`FrozenPolicy` reads (float16)."""
+    trunk = learner.common.module
+    head = learner.actor.module[0].module.head
+    arrays = {}
+    for key in trunk.encoder.keys:
+        emb = trunk.encoder.embeds[key]
+        if trunk.encoder.grid[key]:
+            arrays.update({f"obs.{key}.{c}": t.weight for c, t in enumerate(emb)})
+        else:
+            arrays[f"obs.{key}"] = emb.weight
+    arrays.update({
+        "trunk.w": trunk.net[0].weight, "trunk.b": trunk.net[0].bias,
+        "head.0.w": head[0].weight, "head.0.b": head[0].bias,
+        "head.1.w": head[2].weight, "head.1.b": head[2].bias,
+    })
+    return {k: v.detach().cpu().numpy().astype(np.float16) for k, v in arrays.items()}
+
+
+def pretrain_all(cfg: DictConfig, progress: bool = True) -> dict[str, dict]:
+    types = check(cfg)
+    out = Path(settings(cfg).out)
+    return {t: pretrain(cfg, t, out / t, progress) for t in types}
+
+
+def pretrain(cfg: DictConfig, name: str, out: Path, progress: bool = True) -> dict:
+    """Train skill type ``name`` into ``out``; returns its metadata (skips a finished type)."""
+    meta_path = out / f"{name}.json"
+    if meta_path.exists() and not cfg.train.force:
+        return json.loads(meta_path.read_text())
+    out.mkdir(parents=True, exist_ok=True)
+    p = settings(cfg)
+    seed = int(cfg.seed)
+    build.set_threads(build.threads(cfg.train.torch_threads))
+    torch.manual_seed(seed)
+    envs = [sub_env(cfg, name) for _ in range(int(p.learner.num_envs))]
+    learner = _learner(cfg, envs[0].n_actions, _spec(cfg, envs[0]))
+    collector = Collector(envs, learner, envs[0].n_actions, seed=seed)
+    gen = torch.Generator().manual_seed(seed)
+    budget = int(p.env_steps)
+    iteration, steps_done, episodes, wall0 = 0, 0, 0, 0.0
+    ckpt, metrics = out / "checkpoint.pt", out / "metrics.jsonl"
+    if cfg.train.force:
+        ckpt.unlink(missing_ok=True)
+    if ckpt.exists():
+        state = torch.load(ckpt, weights_only=False)
+        learner.load_state_dict(state["learner"])
+        collector = pickle.loads(state["collector"])
+        collector.learner = learner
+        gen.set_state(state["gen"])
+        torch.set_rng_state(state["torch_rng"])
+        iteration, steps_done, episodes = state["iteration"], state["hl_steps"], state["episodes"]
+    elif p.get("init_from") and p.init_from != name:
+        _warm_start(learner, out.parent / p.init_from / "checkpoint.pt")
+    trim_metrics(metrics, iteration)
+    wall0 = _wall(metrics)
+    bar = tqdm(total=budget, initial=min(collector.env_steps, budget), unit="step", disable=not progress,
+               dynamic_ncols=True, desc=f"skill {name}")
+    t0 = time.perf_counter()
+    while collector.env_steps < budget:
+        t_it = time.perf_counter()
+        s0 = collector.env_steps
+        batch = collector.collect(int(p.learner.rollout_len), None, 0.0)
+        learner.advantages(batch, learner.value(learner.obs_td(collector.obs)))
+        losses = learner.update(batch, gen)
+        iteration += 1
+        done = collector.drain()
+        episodes += len(done)
+        row = {"iteration": iteration, "env_steps": collector.env_steps, "episodes": episodes,
+               "train_success": float(np.mean([e["success"] for e in done])) if done else None,
+               "mean_length": float(np.mean([e["decisions"] for e in done])) if done else None,
+               "steps_per_s": (collector.env_steps - s0) / (time.perf_counter() - t_it),
+               "wall_s": wall0 + time.perf_counter() - t0, **losses}
+        with metrics.open("a") as f:
+            f.write(json.dumps(row) + "\n")
+        bar.update(min(collector.env_steps, budget) - bar.n)
+        bar.set_postfix(success=f"{row['train_success'] or 0:.2f}", sps=f"{row['steps_per_s']:.0f}")
+        if iteration % int(cfg.train.checkpoint_every) == 0 or collector.env_steps >= budget:
+            save_checkpoint(ckpt, learner, collector, gen, iteration, steps_done, episodes, None)
+    bar.close()
+    wall = wall0 + time.perf_counter() - t0
+    arrays = export(learner)
+    np.savez_compressed(out / f"{name}.npz", **arrays)
+    policy = FrozenPolicy(arrays, {})
+    result = evaluate_type(cfg, name, policy, int(p.eval_episodes))
+    meta = {"skill_type": name, "env": cfg.env.name, "seed": seed, "train_env_steps": collector.env_steps,
+            "pretrain_wall_s": wall, "eval_episodes": int(p.eval_episodes), **result,
+            "config": OmegaConf.to_container(p, resolve=True),
+            "retrain": f"llmhrl skills pretrain env={cfg.env.name} skills.pretrain.{'' if cfg.env.name == 'minigrid' else 'crafter.'}types=[{name}] train.force=true"}
+    save_atomic_json(meta, meta_path)
+    return meta
+
+
+def _warm_start(learner: PPOLearner, path: Path) -> None:
+    """Start a skill type's observation trunk from another type's (its navigation is shared);
+    the action head and the critic start fresh, since the action sets differ."""
+    if not path.exists():
+        raise build.ConfigError(f"skills.pretrain.init_from: no checkpoint at {path}; pretrain that "
+                                f"skill type first (it is listed first in skills.pretrain.types)")
+    state = torch.load(path, weights_only=False)["learner"]
+    learner.common.load_state_dict(state["common"])
+
+
+def _wall(metrics: Path) -> float:
+    """Wall time already spent by a resumed pretraining (from its metrics)."""
+    if not metrics.exists() or not metrics.read_text().strip():
+        return 0.0
+    return float(json.loads(metrics.read_text().splitlines()[-1])["wall_s"])
+
+
+def save_atomic_json(obj: dict, path: Path) -> None:
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(obj, indent=2))
+    tmp.replace(path)
+
+
+def run_skill(skill, env) -> tuple[SkillStatus, int]:
+    """Run a skill to its end as the option env does: (status, primitive steps)."""
+    skill.begin(env)
+    k = 0
+    while True:
+        out = skill.act(env)
+        if isinstance(out, SkillStatus):
+            return out, k
+        if k >= skill.budget:
+            return SkillStatus.BUDGET, k
+        env.step(out)
+        k += 1
+
+
+def evaluate_type(cfg: DictConfig, name: str, policy: FrozenPolicy, episodes: int, seed: int = 0) -> dict:
+    """Success rate and mean length of the learned skill and of the planner skill with the same
+    description, from the same fresh sub-task starts."""
+    sub = sub_env(cfg, name)
+    res = {"learned": [], "planner": []}
+    for ep in range(episodes):
+        sub.reset(seed=EVAL_SEED_BASE + seed * 100_000 + ep)
+        for kind in ("learned", "planner"):
+            env = copy.deepcopy(sub.env)
+            skill = (sub.learned_skill(policy, int(cfg.env.skill_budget), bool(cfg.skills.sample),
+                                       seed * 100_000 + ep) if kind == "learned" else sub.planner_skill())
+            status, k = run_skill(skill, env)
+            res[kind].append((status is SkillStatus.SUCCESS, k))
+    out = {}
+    for kind, rows in res.items():
+        ok = [s for s, _ in rows]
+        out[f"{kind}_success"] = float(np.mean(ok))
+        out[f"{kind}_mean_length"] = float(np.mean([k for s, k in rows if s])) if any(ok) else None
+    out["success_rate"] = out["learned_success"]
+    return out
+
+
+def ship(src: Path, dst: Path) -> list[Path]:
+    """Copy the frozen ``<type>.npz``/``.json`` pairs of a pretraining into a weights directory."""
+    dst.mkdir(parents=True, exist_ok=True)
+    copied = []
+    for npz in sorted(Path(src).glob("*/*.npz")):
+        for f in (npz, npz.with_suffix(".json")):
+            shutil.copy2(f, dst / f.name)
+            copied.append(dst / f.name)
+    return copied

@@ -1,0 +1,415 @@
+"""Learned MiniGrid skills: frozen PPO policies behind the same :class:`Skill` interface.
+
+The paper's low-level skills are "pretrained and frozen using PPO and manual reward
+specification". Here each skill type (GoToObject, PickupObject, OpenDoor, UnlockDoor, OpenBox)
+is one policy, conditioned on the skill's object type and color, which sees:
+
+- ``view``: the 13x13 grid re-centred on the agent and rotated so that the agent faces up
+  (25x25 cells, so the whole grid is in view from anywhere), three channels per cell: the
+  object type (0 outside the grid), whether the cell holds a *target* of this skill (an object
+  of the skill's type and color: "pick:green:key" marks the green keys), and the door state;
+- ``carrying``: the type of the carried object.
+
+A policy acts only with the primitive actions its skill needs (turn left, turn right, forward,
+and pick up or toggle). What is not learned is what the planner skills also check: the
+precondition (hands empty, a key of the door's color) and the completion test, so a learned
+skill ends with the same :class:`SkillStatus` values: SUCCESS when its sub-task is done,
+FAILURE from a wrong state (no target, wrong object picked up, a defective key), BUDGET when
+it wanders past its step budget (the option env counts it).
+
+The frozen weights are plain arrays (``<type>.npz``) read by a framework-free forward pass, with
+``<type>.json`` beside them: the training config, the pretraining wall time and the success
+rate measured on fresh sub-task episodes. The shipped ones live in ``llmhrl/skills/weights/``.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+from collections.abc import Callable
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+from minigrid.core.constants import COLOR_NAMES, DIR_TO_VEC, OBJECT_TO_IDX
+
+from llmhrl.skills.base import Skill, SkillLibrary, SkillStatus
+from llmhrl.skills.minigrid import (DONE, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE, Drop, find,
+                                    plan_to_face)
+
+VIEW = 25  # 2 * 13 - 1: the whole 13x13 grid is in view wherever the agent stands
+HALF = VIEW // 2
+N_TYPES = max(OBJECT_TO_IDX.values()) + 1
+
+
+class SkillType:
+    """One learnable skill type: its description verb, object types, primitive actions and
+    the state tests that say which cells are targets and when the sub-task is done."""
+
+    def __init__(self, name: str, verb: str, objects: tuple[str, ...], final: int | None,
+                 tasks: tuple[str, ...]):
+        self.name, self.verb, self.objects, self.final = name, verb, objects, final
+        self.actions = (LEFT, RIGHT, FORWARD) + ((final,) if final is not None else ())
+        self.tasks = tasks  # MiniGrid tasks whose states the sub-task episodes start from
+
+    def describe(self, color: str, obj: str) -> str:
+        return f"{self.verb}:{color}:{obj}"
+
+    def targets(self, env, color: str, obj: str) -> set[tuple[int, int]]:
+        if self.name == "open_door":
+            return find(env, "door", color, lambda d: not d.is_open and not d.is_locked)
+        if self.name == "unlock":
+            return find(env, "door", color, lambda d: d.is_locked)
+        return find(env, obj, color)
+
+    def precondition(self, env, color: str, obj: str) -> bool:
+        c = env.carrying
+        if self.name == "pick":
+            return c is None
+        if self.name == "unlock":
+            return c is not None and c.type == "key" and c.color == color
+        return True
+
+    def snapshot(self, env, color: str, obj: str):
+        """What the completion test compares against: the targets when the skill begins."""
+        return frozenset(self.targets(env, color, obj))
+
+    def done(self, env, color: str, obj: str, start) -> bool:
+        if self.name == "goto":
+            front = env.grid.get(*env.front_pos)
+            return front is not None and front.type == obj and front.color == color
+        if self.name == "pick":
+            c = env.carrying
+            return c is not None and c.type == obj and c.color == color
+        if self.name in ("open_door", "unlock"):  # a door that was a target now is open
+            return any(getattr(env.grid.get(x, y), "is_open", False) for x, y in start)
+        if self.name == "open_box":  # a target box was toggled away (replaced by its contents)
+            return any(not (cell := env.grid.get(x, y)) or cell.type != "box" for x, y in start)
+        raise ValueError(self.name)
+
+    def failed(self, env, color: str, obj: str, start, last_action: int | None) -> bool:
+        """A state the skill cannot finish from: the wrong object in hand, or a toggle of a
+        target door that left it locked (a defective key)."""
+        if self.name == "pick":
+            return env.carrying is not None
+        if self.name == "unlock" and last_action == TOGGLE:
+            front = env.grid.get(*env.front_pos)
+            return tuple(env.front_pos) in start and front is not None and front.is_locked
+        return False
+
+
+_ALL = ("unlock_reach", "key_corridor_v0", "key_corridor_v1")
+SKILL_TYPES: dict[str, SkillType] = {
+    t.name: t for t in (
+        SkillType("goto", "goto", ("ball", "box", "key"), None, _ALL),
+        SkillType("pick", "pick", ("ball", "box", "key"), PICKUP, _ALL),
+        SkillType("open_door", "open", ("door",), TOGGLE, ("key_corridor_v1",)),
+        SkillType("unlock", "unlock", ("door",), TOGGLE, _ALL),
+        SkillType("open_box", "open", ("box",), TOGGLE, _ALL),
+    )
+}
+
+
+# -- observation ---------------------------------------------------------------------------
+def _rotation(d: int) -> int:
+    """Quarter turns that bring direction ``d`` to "up" in the view (checked in the tests)."""
+    return (3 - d) % 4
+
+
+def skill_view(env, target_cells) -> np.ndarray:
+    """[25, 25, 3] egocentric view: object type, target flag, door state (see module doc)."""
+    w, h = env.grid.width, env.grid.height
+    canvas = np.zeros((w + 2 * HALF, h + 2 * HALF, 3), dtype=np.int64)
+    img = _encode(env)
+    canvas[HALF:HALF + w, HALF:HALF + h, 0] = img[..., 0]
+    canvas[HALF:HALF + w, HALF:HALF + h, 2] = np.where(img[..., 0] == OBJECT_TO_IDX["door"], img[..., 2], 0)
+    for x, y in target_cells:
+        canvas[HALF + x, HALF + y, 1] = 1
+    ax, ay = int(env.agent_pos[0]), int(env.agent_pos[1])
+    view = canvas[ax:ax + VIEW, ay:ay + VIEW]  # agent at [HALF, HALF]; indexed [x, y]
+    return np.ascontiguousarray(np.rot90(view, _rotation(int(env.agent_dir)), axes=(0, 1)))
+
+
+def _encode(env) -> np.ndarray:
+    """The grid's (type, color, state) encoding without the agent (the agent is the centre)."""
+    enc = getattr(env, "_encode_grid", None)
+    return enc() if enc is not None else env.grid.encode()
+
+
+def skill_obs(env, stype: SkillType, color: str, obj: str) -> dict[str, np.ndarray]:
+    c = env.carrying
+    return {"view": skill_view(env, stype.targets(env, color, obj)),
+            "carrying": np.array([OBJECT_TO_IDX[c.type] if c is not None else 0], dtype=np.int64)}
+
+
+def obs_spec() -> dict:
+    """key -> (shape, categories per channel), as the option env's ``observation_spec``."""
+    return {"view": ((VIEW, VIEW, 3), (N_TYPES, 2, 3)), "carrying": ((1,), N_TYPES)}
+
+
+# -- frozen policy -------------------------------------------------------------------------
+class FrozenPolicy:
+    """A pretrained network as arrays, evaluated with numpy: the high-level learner's network,
+    exported. Each observation array is embedded (a grid of multi-channel cells sums one table
+    per channel: ``obs.<key>.<c>``; another array embeds each element: ``obs.<key>``), the
+    embeddings are concatenated in key order, then a tanh trunk and a tanh MLP head."""
+
+    def __init__(self, arrays: dict[str, np.ndarray], meta: dict, path: Path | None = None):
+        self.meta, self.path = meta, path
+        self.arrays = {k: np.asarray(v, dtype=np.float32) for k, v in arrays.items()}
+        keys = sorted({k.split(".")[1] for k in self.arrays if k.startswith("obs.")})
+        self.tables = []
+        for key in keys:
+            if f"obs.{key}" in self.arrays:
+                self.tables.append((key, None, self.arrays[f"obs.{key}"]))
+            else:
+                n = sum(1 for k in self.arrays if k.startswith(f"obs.{key}."))
+                self.tables.append((key, [self.arrays[f"obs.{key}.{c}"] for c in range(n)], None))
+        f = self.arrays
+        self.w1, self.b1 = f["trunk.w"], f["trunk.b"]
+        self.w2, self.b2 = f["head.0.w"], f["head.0.b"]
+        self.w3, self.b3 = f["head.1.w"], f["head.1.b"]
+
+    @classmethod
+    def load(cls, path: Path | str) -> FrozenPolicy:
+        """Load ``<type>.npz`` (and its ``.json``); one copy per file and process, shared by
+        every skill and env that uses it."""
+        return _load(str(Path(path).resolve().with_suffix(".npz")))
+
+    def __reduce__(self):
+        # a checkpoint stores where the frozen weights are, not a copy per skill and env
+        if self.path is None:
+            return (FrozenPolicy, (self.arrays, self.meta))
+        return (FrozenPolicy.load, (str(self.path),))
+
+    def logits(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+        parts = []
+        for key, channels, table in self.tables:
+            x = obs[key]
+            if channels is None:
+                parts.append(table[x].ravel())
+            else:
+                parts.append(sum(t[x[..., c]] for c, t in enumerate(channels)).ravel())
+        h = np.tanh(self.w1 @ np.concatenate(parts) + self.b1)
+        return self.w3 @ np.tanh(self.w2 @ h + self.b2) + self.b3
+
+
+@functools.lru_cache(maxsize=None)
+def _load(path: str) -> FrozenPolicy:
+    p = Path(path)
+    with np.load(p) as z:
+        arrays = dict(z)
+    meta_path = p.with_suffix(".json")
+    meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
+    return FrozenPolicy(arrays, meta, p)
+
+
+def weights_dir(env_name: str = "minigrid") -> Path:
+    """The shipped weights of an env's learned skills (inside the installed package)."""
+    return Path(str(resources.files("llmhrl.skills") / "weights" / env_name))
+
+
+def load_policies(directory: Path | str | None = None, env: str = "minigrid",
+                  types=None) -> dict[str, FrozenPolicy]:
+    """The frozen policy of each skill type of ``env`` from ``directory`` (default: shipped)."""
+    if types is None:
+        if env == "crafter":
+            from llmhrl.skills.learned_crafter import CRAFTER_SKILL_TYPES as types
+        else:
+            types = SKILL_TYPES
+    directory = Path(directory) if directory else weights_dir(env)
+    missing = [t for t in types if not (directory / f"{t}.npz").exists()]
+    if missing:
+        raise FileNotFoundError(
+            f"no learned-skill weights for {', '.join(missing)} in {directory}: train them with "
+            f"`llmhrl skills pretrain env={env}` (writes runs/skills/{env}/<type>/) and point "
+            f"skills.weights at a directory of their .npz/.json files, or use skills=planner")
+    return {t: FrozenPolicy.load(directory / f"{t}.npz") for t in types}
+
+
+class LearnedSkill(Skill):
+    """A frozen policy run as a skill: ``verb:color:object`` like the planner skill it
+    replaces, with the same preconditions and completion tests."""
+
+    def __init__(self, stype: SkillType, color: str, obj: str, policy: FrozenPolicy, budget: int = 64,
+                 sample: bool = False, seed: int = 0):
+        super().__init__(stype.describe(color, obj), budget)
+        self.stype, self.color, self.obj, self.policy, self.sample = stype, color, obj, policy, sample
+        self.rng = np.random.default_rng(seed)
+        self._start, self._last, self._ok = frozenset(), None, False
+
+    def begin(self, env) -> None:
+        t = self.stype
+        self._ok = t.precondition(env, self.color, self.obj)
+        self._start = t.snapshot(env, self.color, self.obj) if self._ok else frozenset()
+        self._ok = self._ok and bool(self._start)
+        self._last = None
+
+    def act(self, env) -> int | SkillStatus:
+        t = self.stype
+        if not self._ok:
+            return SkillStatus.FAILURE
+        if t.done(env, self.color, self.obj, self._start):
+            return SkillStatus.SUCCESS
+        if t.failed(env, self.color, self.obj, self._start, self._last):
+            return SkillStatus.FAILURE
+        logits = self.policy.logits(skill_obs(env, t, self.color, self.obj))
+        if self.sample:
+            p = np.exp(logits - logits.max())
+            a = int(self.rng.choice(len(p), p=p / p.sum()))
+        else:
+            a = int(np.argmax(logits))
+        self._last = t.actions[a]
+        return self._last
+
+
+def learned_minigrid_skills(directory: Path | str | None = None, colors=COLOR_NAMES, budget: int = 64,
+                            sample: bool = False, seed: int = 0) -> SkillLibrary:
+    """The MiniGrid library of :func:`~llmhrl.skills.minigrid.minigrid_skills`, in the same order
+    and with the same descriptions, with each skill's policy learned (Drop stays a two-step
+    controller)."""
+    pol = load_policies(directory)
+    T = SKILL_TYPES
+    skills: list[Skill] = []
+    for i, color in enumerate(colors):
+        skills += [LearnedSkill(T["goto"], color, o, pol["goto"], budget, sample, seed) for o in ("ball", "box", "key")]
+        skills += [LearnedSkill(T["pick"], color, o, pol["pick"], budget, sample, seed) for o in ("ball", "box", "key")]
+        skills += [LearnedSkill(T["open_door"], color, "door", pol["open_door"], budget, sample, seed),
+                   LearnedSkill(T["unlock"], color, "door", pol["unlock"], budget, sample, seed),
+                   LearnedSkill(T["open_box"], color, "box", pol["open_box"], budget, sample, seed)]
+    skills.append(Drop())
+    return SkillLibrary(skills, noop_action=DONE)
+
+
+# -- sub-task episodes for pretraining -----------------------------------------------------
+class SubtaskEnv:
+    """Episodes of one skill type, started from states of the MiniGrid tasks.
+
+    ``reset`` draws a task layout, advances it along the oracle's plan for a random number of
+    sub-tasks (so that keys are held, doors open, rooms reachable, as the high level will meet
+    them) and a few random moves, then draws a target the skill can reach (any type and color
+    of its objects). The reward is the manual one: 1 on completion, minus a small cost per
+    step, plus potential-based shaping on the planner's distance to the target (a training
+    signal only: the policy never sees the distance). An episode ends on completion, on a
+    failure test, or after ``budget`` steps.
+
+    ``make_env(task)`` builds a task env; ``planner`` is the planner skill library that runs
+    the oracle's plan. Speaks the option env's protocol (``reset``/``step``/``env_steps``,
+    ``info["duration"]`` and ``info["success"]``) so the high-level learner's collector runs it.
+    """
+
+    def __init__(self, stype: SkillType, make_env: Callable, planner: SkillLibrary, budget: int = 64,
+                 shaping: float = 0.05, step_cost: float = 0.0, tasks: tuple[str, ...] | None = None):
+        self.stype, self.planner, self.budget = stype, planner, budget
+        self.shaping, self.step_cost = shaping, step_cost
+        self.tasks = tuple(tasks or stype.tasks)
+        self.envs = {t: make_env(t) for t in self.tasks}
+        self.rng = np.random.default_rng(0)
+        self.env_steps, self.decisions = 0, 0
+        self.env = None
+        self.color = self.obj = None
+        self._start, self._t, self._phi = frozenset(), 0, 0.0
+
+    @property
+    def n_actions(self) -> int:
+        return len(self.stype.actions)
+
+    # -- episode start ---------------------------------------------------------------------
+    def reset(self, seed: int | None = None):
+        if seed is not None:
+            self.rng = np.random.default_rng(seed)
+        while not self._try_start():
+            pass
+        self._t, self.decisions = 0, 0
+        self._phi = self._potential()
+        return self._obs(), {}
+
+    def _run_planner(self, env, description: str) -> bool:
+        skill = self.planner[self.planner.index[description]]
+        skill.begin(env)
+        for _ in range(skill.budget):
+            out = skill.act(env)
+            if isinstance(out, SkillStatus):
+                return out is SkillStatus.SUCCESS
+            env.step(out)
+        return False
+
+    def _try_start(self) -> bool:
+        t = self.stype
+        task = self.tasks[int(self.rng.integers(len(self.tasks)))]
+        env = self.envs[task].unwrapped
+        env.reset(seed=int(self.rng.integers(2**31)))
+        env.max_steps = 10**9  # the sub-task episode has its own budget
+        # The oracle's plan for a random number of sub-tasks; the unlock skill needs the key
+        # in hand, so its episodes follow the plan until a key of a locked door is carried.
+        n = int(self.rng.integers(0, 4))
+        for i in range(8):
+            holding = env.carrying is not None and env.carrying.type == "key" and find(
+                env, "door", env.carrying.color, lambda d: d.is_locked)
+            if (t.name == "unlock" and holding) or (t.name != "unlock" and i >= n):
+                break
+            sub = env.oracle_subtask()
+            goal_obj, env.goal_obj = env.goal_obj, None  # reaching the goal must not end the task
+            ok = self._run_planner(env, sub)
+            env.goal_obj = goal_obj
+            if not ok:
+                break
+        env.goal_obj = None
+        if t.name == "pick" and env.carrying is not None and not self._run_planner(env, "drop"):
+            return False
+        if not t.precondition(env, "", "") and t.name != "unlock":
+            return False
+        for _ in range(int(self.rng.integers(0, 9))):  # a few random moves: varied poses
+            env.step(int(self.rng.integers(3)))
+        # a target the skill can reach: any of its object types and colors present
+        choices = []
+        for obj in t.objects:
+            for color in COLOR_NAMES:
+                if not t.precondition(env, color, obj):
+                    continue
+                cells = t.targets(env, color, obj)
+                if cells and plan_to_face(env, cells) and not t.done(env, color, obj, frozenset(cells)):
+                    choices.append((color, obj))
+        if not choices:
+            return False
+        self.color, self.obj = choices[int(self.rng.integers(len(choices)))]
+        self.env = env
+        self._start = t.snapshot(env, self.color, self.obj)
+        return True
+
+    # -- for evaluation beside the planner ---------------------------------------------------
+    def description(self) -> str:
+        return self.stype.describe(self.color, self.obj)
+
+    def learned_skill(self, policy: FrozenPolicy, budget: int, sample: bool, seed: int) -> Skill:
+        return LearnedSkill(self.stype, self.color, self.obj, policy, budget, sample, seed)
+
+    def planner_skill(self) -> Skill:
+        return self.planner[self.planner.index[self.description()]]
+
+    # -- stepping --------------------------------------------------------------------------
+    def _obs(self):
+        return skill_obs(self.env, self.stype, self.color, self.obj)
+
+    def _potential(self) -> float:
+        plan = plan_to_face(self.env, set(self._start))
+        if plan is None:
+            return 0.0
+        return -self.shaping * (len(plan) + (self.stype.final is not None))
+
+    def step(self, action: int):
+        t, env = self.stype, self.env
+        prim = t.actions[int(action)]
+        env.step(prim)
+        self._t += 1
+        self.env_steps += 1
+        self.decisions += 1
+        success = t.done(env, self.color, self.obj, self._start)
+        failed = not success and t.failed(env, self.color, self.obj, self._start, prim)
+        phi = 0.0 if (success or failed) else self._potential()
+        reward = (1.0 if success else 0.0) - self.step_cost + (phi - self._phi)
+        self._phi = phi
+        terminated = success or failed
+        truncated = not terminated and self._t >= self.budget
+        info = {"duration": 1, "success": success}
+        return self._obs(), reward, terminated, truncated, info

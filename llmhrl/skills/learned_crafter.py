@@ -1,0 +1,208 @@
+"""Learned Crafter skills: the pickaxe chain's five skills as frozen PPO policies.
+
+``collect wood``, ``place table``, ``make wood pickaxe``, ``collect stone`` and ``make stone
+pickaxe``, one policy each, seeing what the high-level policy sees without the goal: the 9x9
+local semantic map (material; creature or the player's facing) and the inventory counts. A
+policy acts with the four moves and the one action its skill needs (``do``, ``place_table``,
+``make_*``). What is not learned is what the planner skills also check, and is taken from
+them: the precondition (materials, a pickaxe, a table in the world) and the completion test
+(the skill's achievement counter goes up). So a learned skill ends with SUCCESS, FAILURE (a
+missing precondition) or BUDGET, like the planner skill it replaces; the other skills of the
+library (the distractors) stay planner skills.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from llmhrl.skills.base import Skill, SkillLibrary, SkillStatus
+from llmhrl.skills.crafter import ACTIONS, CrafterSkill, _grid, crafter_skills
+from llmhrl.skills.learned import FrozenPolicy, load_policies
+
+MOVE_ACTIONS = (ACTIONS["move_left"], ACTIONS["move_right"], ACTIONS["move_up"], ACTIONS["move_down"])
+
+
+class CrafterSkillType:
+    """A learnable Crafter skill: its planner description, action set and shaping target."""
+
+    def __init__(self, name: str, description: str, final: str, target: str | None, radius: int):
+        self.name, self.description = name, description
+        self.actions = MOVE_ACTIONS + (ACTIONS[final],)
+        self.target, self.radius = target, radius  # reach within ``radius`` of a ``target`` cell
+
+    def distance(self, env) -> float | None:
+        """Manhattan distance from the player to within ``radius`` of the nearest target
+        cell, the shaping potential of pretraining (None: no target in the world)."""
+        if self.target is None:
+            return None
+        mask = _grid(env.world, (self.target,))
+        xs, ys = np.nonzero(mask)
+        if len(xs) == 0:
+            return None
+        px, py = env.player.pos
+        if self.radius:  # a station: within ``radius`` (Chebyshev), as crafter's nearby()
+            return float(max(0, int(np.maximum(np.abs(xs - px), np.abs(ys - py)).min()) - self.radius))
+        return float(max(0, int((np.abs(xs - px) + np.abs(ys - py)).min()) - 1))  # adjacent
+
+
+CRAFTER_SKILL_TYPES: dict[str, CrafterSkillType] = {
+    t.name: t for t in (
+        CrafterSkillType("collect_wood", "collect wood", "do", "tree", 0),
+        CrafterSkillType("place_table", "place table", "place_table", None, 0),
+        CrafterSkillType("make_wood_pickaxe", "make wood pickaxe", "make_wood_pickaxe", "table", 1),
+        CrafterSkillType("collect_stone", "collect stone", "do", "stone", 0),
+        CrafterSkillType("make_stone_pickaxe", "make stone pickaxe", "make_stone_pickaxe", "table", 1),
+    )
+}
+
+
+def crafter_obs(env) -> dict[str, np.ndarray]:
+    obs = env.observe()
+    return {"map": obs["map"].astype(np.int64), "inventory": obs["inventory"].astype(np.int64)}
+
+
+def crafter_obs_spec(env) -> dict:
+    spaces = env.observation_space.spaces
+    high = spaces["map"].high.reshape(-1, 2).max(0)
+    return {"map": (spaces["map"].shape, tuple(int(h) + 1 for h in high)),
+            "inventory": (spaces["inventory"].shape, int(spaces["inventory"].high.max()) + 1)}
+
+
+class LearnedCrafterSkill(Skill):
+    """A frozen policy behind a planner skill's precondition and completion test."""
+
+    def __init__(self, stype: CrafterSkillType, spec: CrafterSkill, policy: FrozenPolicy,
+                 sample: bool = True, seed: int = 0):
+        super().__init__(spec.description, spec.budget)
+        self.stype, self.spec, self.policy, self.sample = stype, spec, policy, sample
+        self.rng = np.random.default_rng(seed)
+
+    def begin(self, env) -> None:
+        self.spec.begin(env)  # records the achievement counter
+
+    def act(self, env) -> int | SkillStatus:
+        if self.spec.done(env):
+            return SkillStatus.SUCCESS
+        if self.spec.missing(env):
+            return SkillStatus.FAILURE
+        logits = self.policy.logits(crafter_obs(env))
+        if self.sample:
+            p = np.exp(logits - logits.max())
+            a = int(self.rng.choice(len(p), p=p / p.sum()))
+        else:
+            a = int(np.argmax(logits))
+        return self.stype.actions[a]
+
+
+def learned_crafter_skills(directory: Path | str | None = None, budget: int = 120, sample: bool = True,
+                           seed: int = 0) -> SkillLibrary:
+    """The Crafter library of :func:`~llmhrl.skills.crafter.crafter_skills`, same order and
+    descriptions, with the pickaxe chain's skills learned."""
+    pol = load_policies(directory, env="crafter")
+    planner = crafter_skills(budget)
+    by_desc = {t.description: t for t in CRAFTER_SKILL_TYPES.values()}
+    skills = [LearnedCrafterSkill(by_desc[s.description], s, pol[by_desc[s.description].name], sample, seed)
+              if s.description in by_desc else s for s in planner.skills]
+    return SkillLibrary(skills, noop_action=planner.noop_action)
+
+
+class CrafterSubtaskEnv:
+    """Episodes of one Crafter skill, started where the task's oracle would call it.
+
+    ``reset`` draws a MakeStonePickaxe world and follows the oracle's plan with the planner
+    skills until the oracle's next sub-task is this skill (for collect wood: at a random one
+    of its calls), then makes a few random moves. Reward: 1 when the achievement counter goes
+    up, plus potential-based shaping on the distance to the nearest target material (a training
+    signal only). An episode ends on success, death or after ``budget`` steps.
+    """
+
+    def __init__(self, stype: CrafterSkillType, make_env: Callable, planner: SkillLibrary, budget: int = 120,
+                 shaping: float = 0.02, step_cost: float = 0.0, task: str = "make_stone_pickaxe"):
+        self.stype, self.planner, self.budget = stype, planner, budget
+        self.shaping, self.step_cost = shaping, step_cost
+        self.task_env = make_env(task)
+        self.rng = np.random.default_rng(0)
+        self.env_steps, self.decisions = 0, 0
+        self.color = self.obj = None
+        self._t, self._phi = 0, 0.0
+        self._spec = planner[planner.index[stype.description]]
+
+    @property
+    def env(self):
+        return self.task_env.unwrapped
+
+    @property
+    def n_actions(self) -> int:
+        return len(self.stype.actions)
+
+    def description(self) -> str:
+        return self.stype.description
+
+    def reset(self, seed: int | None = None):
+        if seed is not None:
+            self.rng = np.random.default_rng(seed)
+        while not self._try_start():
+            pass
+        self._t, self.decisions = 0, 0
+        self._spec.begin(self.env)
+        self._phi = self._potential()
+        return crafter_obs(self.env), {}
+
+    def _try_start(self) -> bool:
+        env = self.env
+        self.task_env.reset(seed=int(self.rng.integers(2**31 - 1)))
+        want = self.stype.description
+        skip = int(self.rng.integers(0, 3)) if want == "collect wood" else 0
+        for _ in range(12):
+            sub = env.oracle_subtask()
+            if sub == want:
+                if skip == 0:
+                    break
+                skip -= 1
+            skill = self.planner[self.planner.index[sub]]
+            skill.begin(env)
+            for _k in range(skill.budget):
+                out = skill.act(env)
+                if isinstance(out, SkillStatus):
+                    break
+                env.step(out)
+            if out is not SkillStatus.SUCCESS or env.player.health <= 0:
+                return False
+        else:
+            return False
+        for _ in range(int(self.rng.integers(0, 6))):
+            env.step(int(MOVE_ACTIONS[self.rng.integers(4)]))
+        spec = self._spec
+        spec.begin(env)
+        return not spec.missing(env) and not spec.done(env) and env.player.health > 0
+
+    def _potential(self) -> float:
+        d = self.stype.distance(self.env)
+        return 0.0 if d is None else -self.shaping * d
+
+    def step(self, action: int):
+        env = self.env
+        env.step(int(self.stype.actions[int(action)]))
+        self._t += 1
+        self.env_steps += 1
+        self.decisions += 1
+        success = self._spec.done(env)
+        dead = env.player.health <= 0
+        phi = 0.0 if (success or dead) else self._potential()
+        reward = (1.0 if success else 0.0) - self.step_cost + (phi - self._phi)
+        self._phi = phi
+        terminated = success or dead
+        truncated = not terminated and self._t >= self.budget
+        return crafter_obs(env), reward, terminated, truncated, {"duration": 1, "success": success}
+
+    # -- for evaluation beside the planner ---------------------------------------------------
+    def learned_skill(self, policy: FrozenPolicy, budget: int, sample: bool, seed: int) -> Skill:
+        spec = crafter_skills(budget)[self.planner.index[self.stype.description]]
+        return LearnedCrafterSkill(self.stype, spec, policy, sample, seed)
+
+    def planner_skill(self) -> Skill:
+        return crafter_skills(self._spec.budget)[self.planner.index[self.stype.description]]
+

@@ -1,0 +1,279 @@
+"""Learned MiniGrid skills: the shipped weights, a tiny pretraining, and the skill interface
+contract that planner and learned skills share."""
+
+import copy
+import json
+import pickle
+
+import numpy as np
+import pytest
+import torch
+from tests.conftest import TINY, make_cfg
+
+from llmhrl.envs import make_task
+from llmhrl.runner import build
+from llmhrl.runner.pretrain import _learner, evaluate_type, export, pretrain, run_skill
+from llmhrl.skills.base import SkillStatus
+from llmhrl.skills.learned import (HALF, SKILL_TYPES, FrozenPolicy, learned_minigrid_skills,
+                                   load_policies, skill_obs, skill_view, weights_dir)
+from llmhrl.skills.minigrid import PICKUP, TOGGLE, minigrid_skills
+
+PRETRAIN_TINY = ["skills=learned", "skills.pretrain.env_steps=1024", "skills.pretrain.learner.num_envs=4",
+                 "skills.pretrain.learner.rollout_len=64", "skills.pretrain.learner.minibatch_size=128",
+                 "skills.pretrain.learner.epochs=1", "skills.pretrain.eval_episodes=5",
+                 "train.checkpoint_every=1", "train.torch_threads=1"]
+
+
+def _env(task="key_corridor_v1", seed=3):
+    env = make_task(task).unwrapped
+    env.reset(seed=seed)
+    return env
+
+
+# -- observation ---------------------------------------------------------------------------
+@pytest.mark.parametrize("d", range(4))
+def test_view_is_egocentric(d):
+    """Whatever the agent's direction, the cell it faces is the cell above the view's centre,
+    and the agent's own cell is the centre."""
+    env = _env()
+    env.agent_dir = d
+    fx, fy = env.front_pos
+    v = skill_view(env, {(int(fx), int(fy))})
+    assert np.argwhere(v[..., 1] == 1).tolist() == [[HALF, HALF - 1]]
+    ax, ay = env.agent_pos
+    v = skill_view(env, {(int(ax), int(ay))})
+    assert np.argwhere(v[..., 1] == 1).tolist() == [[HALF, HALF]]
+
+
+def test_view_marks_only_the_skills_targets():
+    env = _env()
+    obs = skill_obs(env, SKILL_TYPES["unlock"], env.door.color, "door")
+    assert obs["view"][..., 1].sum() == 1  # one locked door
+    assert obs["view"][..., 2].max() == 2  # its state channel says locked
+    none = skill_obs(env, SKILL_TYPES["goto"], "purple", "ball")["view"][..., 1].sum()
+    n_balls = sum(1 for c in env.grid.grid if c is not None and c.type == "ball" and c.color == "purple")
+    assert none == n_balls
+
+
+def test_frozen_forward_matches_the_trained_network():
+    """The numpy forward of the exported arrays gives the PPO actor's logits."""
+    cfg = make_cfg(*PRETRAIN_TINY)
+    torch.manual_seed(0)
+    learner = _learner(cfg, 4)
+    with torch.no_grad():
+        for p in learner.common.parameters():
+            p.add_(0.1 * torch.randn_like(p))
+    policy = FrozenPolicy({k: v.astype(np.float32) for k, v in export(learner).items()}, {})
+    env = _env()
+    obs = skill_obs(env, SKILL_TYPES["pick"], "red", "key")
+    td = learner.obs_td([obs])
+    td["prior_bias"] = torch.zeros(1, 4)
+    expect = learner.logits(td)[0].numpy()
+    np.testing.assert_allclose(policy.logits(obs), expect, atol=2e-2)  # float16 storage
+
+
+# -- shipped weights -----------------------------------------------------------------------
+def test_shipped_weights_load_with_their_measurements():
+    policies = load_policies()
+    assert set(policies) == set(SKILL_TYPES)
+    total = 0
+    for name, pol in policies.items():
+        m = pol.meta
+        assert m["skill_type"] == name and m["env"] == "minigrid"
+        assert m["learned_success"] >= 0.9, (name, m["learned_success"])
+        assert m["eval_episodes"] >= 200 and m["train_env_steps"] > 0 and "retrain" in m
+        total += (weights_dir() / f"{name}.npz").stat().st_size
+    assert total < 8e6  # small enough to ship
+
+
+@pytest.mark.parametrize("name", list(SKILL_TYPES))
+def test_shipped_skill_succeeds_on_fresh_episodes(name):
+    """A fresh sample of sub-task episodes (not those the shipped success rate was measured
+    on) with the shipped policy."""
+    cfg = make_cfg("skills=learned")
+    r = evaluate_type(cfg, name, load_policies()[name], episodes=60, seed=7)
+    assert r["planner_success"] == 1.0
+    assert r["learned_success"] >= 0.85, r
+
+
+# -- the skill interface contract ----------------------------------------------------------
+def _libraries():
+    return {"planner": minigrid_skills(), "learned": learned_minigrid_skills()}
+
+
+def test_learned_library_replaces_the_planner_one_by_one():
+    lib = _libraries()
+    assert lib["learned"].descriptions == lib["planner"].descriptions
+    assert lib["learned"].noop_action == lib["planner"].noop_action
+
+
+@pytest.mark.parametrize("kind", ["planner", "learned"])
+def test_wrong_state_fails_at_once(kind):
+    """Both kinds report a skill that cannot apply as FAILURE before acting."""
+    lib = _libraries()[kind]
+    env = _env("unlock_reach", 0)
+    color = env.door.color
+    absent = next(f"goto:{c}:{o}" for c in ("red", "green", "blue", "purple", "yellow", "grey")
+                  for o in ("ball", "box", "key")
+                  if not any(x is not None and x.type == o and x.color == c for x in env.grid.grid))
+    for desc in (f"unlock:{color}:door", absent):  # no key in hand; no such object
+        skill = lib[lib.index[desc]]
+        status, k = run_skill(skill, copy.deepcopy(env))
+        assert (status, k) == (SkillStatus.FAILURE, 0), desc
+    # hands full: a pick fails at once
+    key_desc = f"pick:{color}:key"
+    full = copy.deepcopy(env)
+    assert run_skill(minigrid_skills()[minigrid_skills().index[key_desc]], full)[0] is SkillStatus.SUCCESS
+    other = next(d for d in lib.descriptions if d.startswith("pick:") and d != key_desc)
+    assert run_skill(lib[lib.index[other]], full) == (SkillStatus.FAILURE, 0)
+
+
+@pytest.mark.parametrize("kind", ["planner", "learned"])
+def test_oracle_plan_with_either_library(kind):
+    """The oracle's sub-tasks, each run by the library's skill, solve the task; every skill
+    acts with primitive actions of the env and ends with SUCCESS."""
+    lib = _libraries()[kind]
+    solved = 0
+    for seed in range(10):
+        env = _env("key_corridor_v0", 100 + seed)
+        for _ in range(6):
+            if env.success:
+                break
+            skill = lib[lib.index[env.oracle_subtask()]]
+            skill.begin(env)
+            for _k in range(skill.budget):
+                a = skill.act(env)
+                if isinstance(a, SkillStatus):
+                    break
+                assert a in range(env.action_space.n)
+                env.step(a)
+        solved += env.success
+    assert solved >= (10 if kind == "planner" else 8)
+
+
+def test_defective_key_fails_the_learned_unlock():
+    """KeyCorridor v1: a toggle with a defective key leaves the door locked; the learned skill
+    reports FAILURE, as the planner skill does."""
+    env = _env("key_corridor_v1", 5)
+    color = env.door.color
+    bad = next((x, y) for y in range(env.height) for x in range(env.width)
+               if getattr(env.grid.get(x, y), "defective", False))
+    env.grid.set(*bad, None)
+    from llmhrl.envs.minigrid.base import CheckedKey
+
+    env.carrying = CheckedKey(color, defective=True)
+    lib = learned_minigrid_skills()
+    skill = lib[lib.index[f"unlock:{color}:door"]]
+    planner = minigrid_skills()
+    p_status, _ = run_skill(planner[planner.index[f"unlock:{color}:door"]], copy.deepcopy(env))
+    status, k = run_skill(skill, env)
+    assert p_status is SkillStatus.FAILURE
+    assert status in (SkillStatus.FAILURE, SkillStatus.BUDGET)
+    assert env.door.is_locked
+
+
+def test_library_pickles_by_reference():
+    """Checkpoints hold where the frozen weights are, not a copy per skill and env."""
+    lib = learned_minigrid_skills()
+    blob = pickle.dumps(lib)
+    assert len(blob) < 200_000
+    again = pickle.loads(blob)
+    assert again[0].policy is lib[0].policy  # one copy per process
+
+
+# -- pretraining ---------------------------------------------------------------------------
+def test_tiny_pretraining_end_to_end_and_resume(tmp_path):
+    """Pretraining writes metrics, weights and their measurement; a pretraining continued
+    from its checkpoint has the metrics of one that ran straight through."""
+    cfg = make_cfg(*PRETRAIN_TINY, "skills.pretrain.env_steps=1024")
+    meta = pretrain(cfg, "pick", tmp_path / "a", progress=False)
+    assert (tmp_path / "a" / "pick.npz").exists() and (tmp_path / "a" / "pick.json").exists()
+    assert meta["eval_episodes"] == 5 and 0.0 <= meta["learned_success"] <= 1.0
+    assert meta["planner_success"] == 1.0
+    FrozenPolicy.load(tmp_path / "a" / "pick.npz")
+    # continue a (from its checkpoint) to 2048 steps; b runs straight to 2048
+    cfg2 = make_cfg(*PRETRAIN_TINY, "skills.pretrain.env_steps=2048")
+    (tmp_path / "a" / "pick.json").unlink()
+    pretrain(cfg2, "pick", tmp_path / "a", progress=False)
+    pretrain(cfg2, "pick", tmp_path / "b", progress=False)
+    keys = ("env_steps", "episodes", "train_success", "loss_objective", "loss_critic", "entropy")
+    rows = [[{k: r[k] for k in keys} for r in map(json.loads, (tmp_path / d / "metrics.jsonl").open())]
+            for d in ("a", "b")]
+    assert len(rows[0]) == 4 and rows[0] == rows[1]
+
+
+def test_skills_learned_only_for_minigrid():
+    cfg = make_cfg(*TINY, "env=skillhack", "task=battle", "skills=learned")
+    with pytest.raises(build.ConfigError, match="env=minigrid and env=crafter"):
+        build.skill_library(cfg)
+
+
+def test_missing_weights_name_the_fix(tmp_path):
+    cfg = make_cfg(*TINY, "skills=learned", f"skills.weights={tmp_path}")
+    with pytest.raises(build.ConfigError, match="llmhrl skills pretrain"):
+        build.skill_library(cfg)
+
+
+def test_actions_are_the_skill_types_own():
+    assert PICKUP in SKILL_TYPES["pick"].actions and TOGGLE not in SKILL_TYPES["pick"].actions
+    assert TOGGLE in SKILL_TYPES["unlock"].actions and len(SKILL_TYPES["goto"].actions) == 3
+
+
+# -- Crafter ---------------------------------------------------------------------------------
+CRAFTER_TINY = ["skills=learned", "env=crafter", "skills.pretrain.crafter.env_steps=512",
+                "skills.pretrain.learner.num_envs=2", "skills.pretrain.learner.rollout_len=128",
+                "skills.pretrain.learner.minibatch_size=128", "skills.pretrain.learner.epochs=1",
+                "skills.pretrain.crafter.eval_episodes=3", "skills.pretrain.crafter.init_from=null",
+                "train.torch_threads=1"]
+
+
+def test_crafter_learned_library_and_preconditions():
+    from llmhrl.skills.crafter import crafter_skills
+    from llmhrl.skills.learned_crafter import CRAFTER_SKILL_TYPES, LearnedCrafterSkill, learned_crafter_skills
+
+    lib, planner = learned_crafter_skills(), crafter_skills()
+    assert lib.descriptions == planner.descriptions
+    learned = [s for s in lib.skills if isinstance(s, LearnedCrafterSkill)]
+    assert sorted(s.description for s in learned) == sorted(t.description for t in CRAFTER_SKILL_TYPES.values())
+    env = make_task("make_stone_pickaxe").unwrapped
+    env.reset(seed=0)
+    for desc in ("make wood pickaxe", "collect stone", "place table", "make stone pickaxe"):
+        for library in (lib, planner):  # nothing in the inventory: both fail at once
+            assert run_skill(library[library.index[desc]], copy.deepcopy(env)) == (SkillStatus.FAILURE, 0), desc
+    status, k = run_skill(lib[lib.index["collect wood"]], env)
+    assert status in (SkillStatus.SUCCESS, SkillStatus.BUDGET) and k > 0
+    if status is SkillStatus.SUCCESS:
+        assert env.inventory["wood"] >= 1
+
+
+def test_crafter_shipped_weights_measured():
+    policies = load_policies(env="crafter")
+    for name, pol in policies.items():
+        assert pol.meta["skill_type"] == name and pol.meta["env"] == "crafter"
+        assert pol.meta["eval_episodes"] >= 100 and 0.0 <= pol.meta["learned_success"] <= 1.0
+
+
+def test_crafter_tiny_pretraining(tmp_path):
+    cfg = make_cfg(*CRAFTER_TINY)
+    meta = pretrain(cfg, "make_wood_pickaxe", tmp_path / "m", progress=False)
+    assert meta["env"] == "crafter" and meta["eval_episodes"] == 3
+    assert meta["planner_success"] == 1.0
+    assert "skills.pretrain.crafter.types=[make_wood_pickaxe]" in meta["retrain"]
+    rows = [json.loads(line) for line in (tmp_path / "m" / "metrics.jsonl").open()]
+    assert rows[-1]["env_steps"] >= 512
+
+
+def test_cli_skills_eval_and_a_run_with_learned_skills(tmp_path):
+    from tests.conftest import run_cli
+
+    r = run_cli("skills", "eval", "skills.pretrain.types=[goto,unlock]", "--episodes", "20")
+    assert r.returncode == 0, r.stderr[-2000:]
+    rows = [line.split("|") for line in r.stdout.splitlines() if line.startswith("| goto") or line.startswith("| unlock")]
+    assert len(rows) == 2
+    for row in rows:
+        assert 0.7 <= float(row[2]) <= 1.0 and float(row[4]) == 1.0  # learned, planner success
+    r = run_cli("train", *TINY, "skills=learned", "task=key_corridor_v0", "seed=1", f"hydra.run.dir={tmp_path}")
+    assert r.returncode == 0, r.stderr[-2000:]
+    ev = json.loads((tmp_path / "eval.json").read_text())
+    assert ev["episodes"] == 3
+    assert "name: learned" in (tmp_path / "config.yaml").read_text()
