@@ -21,7 +21,7 @@ from llmhrl.skills.minigrid import PICKUP, TOGGLE, minigrid_skills
 PRETRAIN_TINY = ["skills=learned", "skills.pretrain.env_steps=1024", "skills.pretrain.learner.num_envs=4",
                  "skills.pretrain.learner.rollout_len=64", "skills.pretrain.learner.minibatch_size=128",
                  "skills.pretrain.learner.epochs=1", "skills.pretrain.eval_episodes=5",
-                 "train.checkpoint_every=1", "train.torch_threads=1"]
+                 "skills.pretrain.init_from=null", "train.checkpoint_every=1", "train.torch_threads=1"]
 
 
 def _env(task="key_corridor_v1", seed=3):
@@ -199,7 +199,7 @@ def test_tiny_pretraining_end_to_end_and_resume(tmp_path):
     keys = ("env_steps", "episodes", "train_success", "loss_objective", "loss_critic", "entropy")
     rows = [[{k: r[k] for k in keys} for r in map(json.loads, (tmp_path / d / "metrics.jsonl").open())]
             for d in ("a", "b")]
-    assert len(rows[0]) == 4 and rows[0] == rows[1]
+    assert len(rows[0]) == 8 and rows[0] == rows[1]  # 2048 steps of 4 envs x 64
 
 
 def test_skills_learned_only_for_minigrid():
@@ -277,3 +277,24 @@ def test_cli_skills_eval_and_a_run_with_learned_skills(tmp_path):
     ev = json.loads((tmp_path / "eval.json").read_text())
     assert ev["episodes"] == 3
     assert "name: learned" in (tmp_path / "config.yaml").read_text()
+
+
+def test_cached_view_matches_a_fresh_one():
+    """The view cached per grid version equals one built from scratch at every step of a
+    learned skill's run, through pickups, toggles and moves."""
+    env = _env("key_corridor_v0", 11)
+    lib = learned_minigrid_skills()
+    for _ in range(4):
+        sub = env.oracle_subtask()
+        skill = lib[lib.index[sub]]
+        t = skill.stype
+        skill.begin(env)
+        for _k in range(64):
+            a = skill.act(env)
+            if isinstance(a, SkillStatus):
+                break
+            cells = t.targets(env, skill.color, skill.obj)
+            cached = skill_view(env, cells)
+            env.__dict__.pop("_llmhrl_canvas")
+            np.testing.assert_array_equal(cached, skill_view(env, cells))
+            env.step(a)

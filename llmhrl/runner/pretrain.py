@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import copy
 import json
-import pickle
 import shutil
 import time
 from dataclasses import fields
@@ -33,7 +32,7 @@ from llmhrl.envs import make_task
 from llmhrl.learners.ppo import PPOConfig, PPOLearner
 from llmhrl.learners.rollout import Collector
 from llmhrl.runner import build
-from llmhrl.runner.train import save_atomic, save_checkpoint, trim_metrics
+from llmhrl.runner.train import restore, save_checkpoint, trim_metrics
 from llmhrl.skills.base import SkillStatus
 from llmhrl.skills.learned import SKILL_TYPES, FrozenPolicy, SubtaskEnv, obs_spec
 
@@ -138,17 +137,12 @@ def pretrain(cfg: DictConfig, name: str, out: Path, progress: bool = True) -> di
     collector = Collector(envs, learner, envs[0].n_actions, seed=seed)
     gen = torch.Generator().manual_seed(seed)
     budget = int(p.env_steps)
-    iteration, steps_done, episodes, wall0 = 0, 0, 0, 0.0
+    iteration, steps_done, episodes = 0, 0, 0
     ckpt, metrics = out / "checkpoint.pt", out / "metrics.jsonl"
     if cfg.train.force:
         ckpt.unlink(missing_ok=True)
     if ckpt.exists():
-        state = torch.load(ckpt, weights_only=False)
-        learner.load_state_dict(state["learner"])
-        collector = pickle.loads(state["collector"])
-        collector.learner = learner
-        gen.set_state(state["gen"])
-        torch.set_rng_state(state["torch_rng"])
+        collector, state = restore(ckpt, learner, gen)
         iteration, steps_done, episodes = state["iteration"], state["hl_steps"], state["episodes"]
     elif p.get("init_from") and p.init_from != name:
         _warm_start(learner, out.parent / p.init_from / "checkpoint.pt")

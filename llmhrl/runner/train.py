@@ -79,12 +79,7 @@ def _train(cfg: DictConfig, out: Path) -> dict:
     if cfg.train.force:  # retrain from scratch: a finished run's checkpoint must not resume
         ckpt_path.unlink(missing_ok=True)
     if ckpt_path.exists():
-        state = torch.load(ckpt_path, weights_only=False)
-        learner.load_state_dict(state["learner"])
-        collector = pickle.loads(state["collector"])
-        collector.learner = learner
-        gen.set_state(state["gen"])
-        torch.set_rng_state(state["torch_rng"])
+        collector, state = restore(ckpt_path, learner, gen)
         iteration, hl_steps, episodes = state["iteration"], state["hl_steps"], state["episodes"]
         if provider is not None and state.get("prior") is not None:
             provider.load_state(state["prior"])
@@ -208,6 +203,18 @@ def save_checkpoint(path, learner, collector, gen, iteration, hl_steps, episodes
         "prior": provider.state() if provider else None,
     }
     save_atomic(state, path)
+
+
+def restore(path: Path, learner, gen: torch.Generator):
+    """Load a checkpoint written by :func:`save_checkpoint` into ``learner`` and ``gen`` and the
+    torch RNG; returns the collector it holds (wired to ``learner``) and the whole state."""
+    state = torch.load(path, weights_only=False)
+    learner.load_state_dict(state["learner"])
+    collector = pickle.loads(state["collector"])
+    collector.learner = learner
+    gen.set_state(state["gen"])
+    torch.set_rng_state(state["torch_rng"])
+    return collector, state
 
 
 def save_atomic(state: dict, path: Path) -> None:

@@ -118,16 +118,30 @@ def _rotation(d: int) -> int:
 
 def skill_view(env, target_cells) -> np.ndarray:
     """[25, 25, 3] egocentric view: object type, target flag, door state (see module doc)."""
+    canvas = _canvas(env, target_cells)
+    ax, ay = int(env.agent_pos[0]), int(env.agent_pos[1])
+    view = canvas[ax:ax + VIEW, ay:ay + VIEW]  # agent at [HALF, HALF]; indexed [x, y]
+    return np.ascontiguousarray(np.rot90(view, _rotation(int(env.agent_dir)), axes=(0, 1)))
+
+
+def _canvas(env, target_cells) -> np.ndarray:
+    """The grid's channels padded by HALF cells of "outside". Kept on the env per grid version
+    and target set (the agent's moves change neither), so a skill's steps only crop it."""
+    targets = frozenset(target_cells)
+    version = getattr(env, "grid_version", None)
+    key = (id(env.grid), version, targets)
+    cached = env.__dict__.get("_llmhrl_canvas")
+    if version is not None and cached is not None and cached[0] == key:
+        return cached[1]
     w, h = env.grid.width, env.grid.height
     canvas = np.zeros((w + 2 * HALF, h + 2 * HALF, 3), dtype=np.int64)
     img = _encode(env)
     canvas[HALF:HALF + w, HALF:HALF + h, 0] = img[..., 0]
     canvas[HALF:HALF + w, HALF:HALF + h, 2] = np.where(img[..., 0] == OBJECT_TO_IDX["door"], img[..., 2], 0)
-    for x, y in target_cells:
+    for x, y in targets:
         canvas[HALF + x, HALF + y, 1] = 1
-    ax, ay = int(env.agent_pos[0]), int(env.agent_pos[1])
-    view = canvas[ax:ax + VIEW, ay:ay + VIEW]  # agent at [HALF, HALF]; indexed [x, y]
-    return np.ascontiguousarray(np.rot90(view, _rotation(int(env.agent_dir)), axes=(0, 1)))
+    env._llmhrl_canvas = (key, canvas)
+    return canvas
 
 
 def _encode(env) -> np.ndarray:
@@ -227,6 +241,14 @@ def load_policies(directory: Path | str | None = None, env: str = "minigrid",
     return {t: FrozenPolicy.load(directory / f"{t}.npz") for t in types}
 
 
+def choose(logits: np.ndarray, rng: np.random.Generator | None) -> int:
+    """An action index: sampled from softmax(logits) with ``rng``, or the argmax without."""
+    if rng is None:
+        return int(np.argmax(logits))
+    p = np.exp(logits - logits.max())
+    return int(rng.choice(len(p), p=p / p.sum()))
+
+
 class LearnedSkill(Skill):
     """A frozen policy run as a skill: ``verb:color:object`` like the planner skill it
     replaces, with the same preconditions and completion tests."""
@@ -253,13 +275,8 @@ class LearnedSkill(Skill):
             return SkillStatus.SUCCESS
         if t.failed(env, self.color, self.obj, self._start, self._last):
             return SkillStatus.FAILURE
-        logits = self.policy.logits(skill_obs(env, t, self.color, self.obj))
-        if self.sample:
-            p = np.exp(logits - logits.max())
-            a = int(self.rng.choice(len(p), p=p / p.sum()))
-        else:
-            a = int(np.argmax(logits))
-        self._last = t.actions[a]
+        self._last = t.actions[choose(self.policy.logits(skill_obs(env, t, self.color, self.obj)),
+                                      self.rng if self.sample else None)]
         return self._last
 
 
@@ -282,7 +299,48 @@ def learned_minigrid_skills(directory: Path | str | None = None, colors=COLOR_NA
 
 
 # -- sub-task episodes for pretraining -----------------------------------------------------
-class SubtaskEnv:
+class SubtaskEpisodes:
+    """What the sub-task episodes of every env share: the option env's protocol (``reset`` /
+    ``step`` / ``env_steps``, ``info["duration"]`` and ``info["success"]``), so the high-level
+    learner's collector runs them. Subclasses draw a start (``_try_start``, False to draw again)
+    and give the observation and the shaping potential."""
+
+    rng: np.random.Generator
+    env_steps = 0
+    decisions = 0
+    _t = 0
+    _phi = 0.0
+
+    def reset(self, seed: int | None = None):
+        if seed is not None:
+            self.rng = np.random.default_rng(seed)
+        while not self._try_start():
+            pass
+        self._t, self.decisions = 0, 0
+        self._phi = self._potential()
+        return self._obs(), {}
+
+    def _reward(self, success: bool, ended: bool) -> float:
+        """1 on success minus the step cost, plus the change of the shaping potential."""
+        phi = 0.0 if ended else self._potential()
+        reward = (1.0 if success else 0.0) - self.step_cost + (phi - self._phi)
+        self._phi = phi
+        self._t += 1
+        self.env_steps += 1
+        self.decisions += 1
+        return reward
+
+    def _try_start(self) -> bool:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _obs(self):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _potential(self) -> float:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+
+class SubtaskEnv(SubtaskEpisodes):
     """Episodes of one skill type, started from states of the MiniGrid tasks.
 
     ``reset`` draws a task layout, advances it along the oracle's plan for a random number of
@@ -315,15 +373,6 @@ class SubtaskEnv:
         return len(self.stype.actions)
 
     # -- episode start ---------------------------------------------------------------------
-    def reset(self, seed: int | None = None):
-        if seed is not None:
-            self.rng = np.random.default_rng(seed)
-        while not self._try_start():
-            pass
-        self._t, self.decisions = 0, 0
-        self._phi = self._potential()
-        return self._obs(), {}
-
     def _run_planner(self, env, description: str) -> bool:
         skill = self.planner[self.planner.index[description]]
         skill.begin(env)
@@ -401,14 +450,9 @@ class SubtaskEnv:
         t, env = self.stype, self.env
         prim = t.actions[int(action)]
         env.step(prim)
-        self._t += 1
-        self.env_steps += 1
-        self.decisions += 1
         success = t.done(env, self.color, self.obj, self._start)
         failed = not success and t.failed(env, self.color, self.obj, self._start, prim)
-        phi = 0.0 if (success or failed) else self._potential()
-        reward = (1.0 if success else 0.0) - self.step_cost + (phi - self._phi)
-        self._phi = phi
+        reward = self._reward(success, success or failed)
         terminated = success or failed
         truncated = not terminated and self._t >= self.budget
         info = {"duration": 1, "success": success}

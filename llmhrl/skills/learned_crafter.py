@@ -20,7 +20,7 @@ import numpy as np
 
 from llmhrl.skills.base import Skill, SkillLibrary, SkillStatus
 from llmhrl.skills.crafter import ACTIONS, CrafterSkill, _grid, crafter_skills
-from llmhrl.skills.learned import FrozenPolicy, load_policies
+from llmhrl.skills.learned import FrozenPolicy, SubtaskEpisodes, choose, load_policies
 
 MOVE_ACTIONS = (ACTIONS["move_left"], ACTIONS["move_right"], ACTIONS["move_up"], ACTIONS["move_down"])
 
@@ -88,13 +88,7 @@ class LearnedCrafterSkill(Skill):
             return SkillStatus.SUCCESS
         if self.spec.missing(env):
             return SkillStatus.FAILURE
-        logits = self.policy.logits(crafter_obs(env))
-        if self.sample:
-            p = np.exp(logits - logits.max())
-            a = int(self.rng.choice(len(p), p=p / p.sum()))
-        else:
-            a = int(np.argmax(logits))
-        return self.stype.actions[a]
+        return self.stype.actions[choose(self.policy.logits(crafter_obs(env)), self.rng if self.sample else None)]
 
 
 def learned_crafter_skills(directory: Path | str | None = None, budget: int = 120, sample: bool = True,
@@ -109,7 +103,7 @@ def learned_crafter_skills(directory: Path | str | None = None, budget: int = 12
     return SkillLibrary(skills, noop_action=planner.noop_action)
 
 
-class CrafterSubtaskEnv:
+class CrafterSubtaskEnv(SubtaskEpisodes):
     """Episodes of one Crafter skill, started where the task's oracle would call it.
 
     ``reset`` draws a MakeStonePickaxe world and follows the oracle's plan with the planner
@@ -141,15 +135,8 @@ class CrafterSubtaskEnv:
     def description(self) -> str:
         return self.stype.description
 
-    def reset(self, seed: int | None = None):
-        if seed is not None:
-            self.rng = np.random.default_rng(seed)
-        while not self._try_start():
-            pass
-        self._t, self.decisions = 0, 0
-        self._spec.begin(self.env)
-        self._phi = self._potential()
-        return crafter_obs(self.env), {}
+    def _obs(self):
+        return crafter_obs(self.env)
 
     def _try_start(self) -> bool:
         env = self.env
@@ -186,14 +173,9 @@ class CrafterSubtaskEnv:
     def step(self, action: int):
         env = self.env
         env.step(int(self.stype.actions[int(action)]))
-        self._t += 1
-        self.env_steps += 1
-        self.decisions += 1
         success = self._spec.done(env)
         dead = env.player.health <= 0
-        phi = 0.0 if (success or dead) else self._potential()
-        reward = (1.0 if success else 0.0) - self.step_cost + (phi - self._phi)
-        self._phi = phi
+        reward = self._reward(success, success or dead)
         terminated = success or dead
         truncated = not terminated and self._t >= self.budget
         return crafter_obs(env), reward, terminated, truncated, {"duration": 1, "success": success}
