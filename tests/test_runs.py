@@ -103,6 +103,25 @@ def test_steps_to_success_by_hand():
     assert steps_to_success(rows, 0.99) is None
 
 
+def test_steps_to_success_weighs_iterations_by_their_episodes():
+    """One lucky early episode is not 100%: iterations weigh by the episodes they ended, and a
+    window needs 10 of them."""
+    from llmhrl.analysis.summary import steps_to_success
+
+    # (cumulative episodes, success of the iteration's episodes)
+    it = [(1, 1.0), (1, None), (17, 0.0), (33, 0.5), (49, 0.75), (65, 1.0), (81, 1.0)]
+    rows = [{"env_steps": 100 * (i + 1), "episodes": e, "train_success": s} for i, (e, s) in enumerate(it)]
+    # weighted: (0 + 8 + 12) / 48 = 0.42 at step 500, (8 + 12 + 16) / 48 = 0.75 at 600; the
+    # first windows (1 and 17 episodes, of which the lucky one) stay below 0.5
+    assert steps_to_success(rows, 0.5) == 600
+    assert steps_to_success(rows, 0.9) == 700  # (12 + 16 + 16) / 48 = 0.92
+    assert steps_to_success(rows, 0.95) is None
+    lucky = [{"env_steps": 100, "episodes": 1, "train_success": 1.0},
+             {"env_steps": 200, "episodes": 2, "train_success": 1.0},
+             {"env_steps": 300, "episodes": 3, "train_success": 1.0}]
+    assert steps_to_success(lucky, 0.9) is None  # 3 episodes: too few to say
+
+
 def test_force_retrains_instead_of_resuming(tiny_cfg, tmp_path, monkeypatch):
     train(tiny_cfg("prior=simulated"), tmp_path)
     first = _metrics(tmp_path)

@@ -12,12 +12,25 @@ def read_metrics(run_dir: Path) -> list[dict]:
     return [json.loads(line) for line in path.read_text().splitlines()] if path.exists() else []
 
 
-def steps_to_success(rows: list[dict], threshold: float = 0.9, window: int = 3) -> int | None:
-    """Primitive env steps at which the moving average (over ``window`` iterations) of training
-    success first reaches ``threshold``; None if it never does."""
-    s = [r["train_success"] or 0.0 for r in rows]
-    for i in range(window - 1, len(s)):
-        if sum(s[i - window + 1 : i + 1]) / window >= threshold:
+def steps_to_success(rows: list[dict], threshold: float = 0.9, window: int = 3,
+                     min_episodes: int = 10) -> int | None:
+    """Primitive env steps at which training success, averaged over the episodes that ended in
+    the last ``window`` iterations, first reaches ``threshold`` with at least ``min_episodes``
+    of them; None if it never does. (Early iterations end few episodes, often the lucky short
+    ones: one success out of one episode is not 100%.) Rows without episode counts weigh one
+    each."""
+    counted = all("episodes" in r for r in rows)
+    prev, succ, n = 0, [], []
+    for r in rows:
+        k = (r["episodes"] - prev) if counted else 1
+        prev = r["episodes"] if counted else prev
+        n.append(k)
+        succ.append((r["train_success"] or 0.0) * k)
+    for i in range(window - 1, len(rows)):
+        total = sum(n[i - window + 1 : i + 1])
+        if total == 0 or (counted and total < min_episodes):
+            continue
+        if sum(succ[i - window + 1 : i + 1]) / total >= threshold:
             return int(rows[i]["env_steps"])
     return None
 

@@ -76,7 +76,7 @@ def sub_env(cfg: DictConfig, name: str):
         game = OmegaConf.to_container(cfg.env.game, resolve=True)
         return CrafterSubtaskEnv(CRAFTER_SKILL_TYPES[name], lambda t: make_task(t, **game),
                                  crafter_skills(int(cfg.env.skill_budget)), budget=int(cfg.env.skill_budget),
-                                 shaping=float(p.shaping), step_cost=float(p.step_cost))
+                                 shaping=float(p.shaping), step_cost=float(p.step_cost), reuse=int(p.reuse))
     from llmhrl.skills.minigrid import minigrid_skills
 
     return SubtaskEnv(SKILL_TYPES[name], make_task, minigrid_skills(budget=int(cfg.env.skill_budget)),
@@ -136,7 +136,7 @@ def pretrain(cfg: DictConfig, name: str, out: Path, progress: bool = True) -> di
     learner = _learner(cfg, envs[0].n_actions, _spec(cfg, envs[0]))
     collector = Collector(envs, learner, envs[0].n_actions, seed=seed)
     gen = torch.Generator().manual_seed(seed)
-    budget = int(p.env_steps)
+    budget = int((p.get("steps") or {}).get(name, p.env_steps))
     iteration, steps_done, episodes = 0, 0, 0
     ckpt, metrics = out / "checkpoint.pt", out / "metrics.jsonl"
     if cfg.train.force:

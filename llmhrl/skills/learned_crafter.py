@@ -13,6 +13,7 @@ library (the distractors) stay planner skills.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable
 from pathlib import Path
 
@@ -108,14 +109,19 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
 
     ``reset`` draws a MakeStonePickaxe world and follows the oracle's plan with the planner
     skills until the oracle's next sub-task is this skill (for collect wood: at a random one
-    of its calls), then makes a few random moves. Reward: 1 when the achievement counter goes
+    of its calls), then makes a few random moves. Reaching that point costs a world and
+    several planner skills, so each one starts ``reuse`` episodes (a copy each time, with
+    its own random moves): the short skills (place table: one step) would otherwise spend
+    nearly all their time generating worlds. Reward: 1 when the achievement counter goes
     up, plus potential-based shaping on the distance to the nearest target material (a training
     signal only). An episode ends on success, death or after ``budget`` steps.
     """
 
     def __init__(self, stype: CrafterSkillType, make_env: Callable, planner: SkillLibrary, budget: int = 120,
-                 shaping: float = 0.02, step_cost: float = 0.0, task: str = "make_stone_pickaxe"):
-        self.stype, self.planner, self.budget = stype, planner, budget
+                 shaping: float = 0.02, step_cost: float = 0.0, task: str = "make_stone_pickaxe",
+                 reuse: int = 4):
+        self.stype, self.planner, self.budget, self.reuse = stype, planner, budget, reuse
+        self._snapshot, self._uses = None, 0
         self.shaping, self.step_cost = shaping, step_cost
         self.task_env = make_env(task)
         self.rng = np.random.default_rng(0)
@@ -139,6 +145,26 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
         return crafter_obs(self.env)
 
     def _try_start(self) -> bool:
+        if self._snapshot is not None and self._uses < self.reuse:
+            self._uses += 1
+            self.task_env = copy.deepcopy(self._snapshot)
+            return self._perturb()
+        if not self._play_to_skill():
+            return False
+        self._snapshot, self._uses = copy.deepcopy(self.task_env), 1
+        return self._perturb()
+
+    def _perturb(self) -> bool:
+        env = self.env
+        for _ in range(int(self.rng.integers(0, 6))):
+            env.step(int(MOVE_ACTIONS[self.rng.integers(4)]))
+        spec = self._spec
+        spec.begin(env)
+        return not spec.missing(env) and not spec.done(env) and env.player.health > 0
+
+    def _play_to_skill(self) -> bool:
+        """A fresh world played along the oracle's plan up to a call of this skill."""
+        self._snapshot = None
         env = self.env
         self.task_env.reset(seed=int(self.rng.integers(2**31 - 1)))
         want = self.stype.description
@@ -160,11 +186,7 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
                 return False
         else:
             return False
-        for _ in range(int(self.rng.integers(0, 6))):
-            env.step(int(MOVE_ACTIONS[self.rng.integers(4)]))
-        spec = self._spec
-        spec.begin(env)
-        return not spec.missing(env) and not spec.done(env) and env.player.health > 0
+        return True
 
     def _potential(self) -> float:
         d = self.stype.distance(self.env)
