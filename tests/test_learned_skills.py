@@ -116,7 +116,9 @@ def test_wrong_state_fails_at_once(kind):
     absent = next(f"goto:{c}:{o}" for c in ("red", "green", "blue", "purple", "yellow", "grey")
                   for o in ("ball", "box", "key")
                   if not any(x is not None and x.type == o and x.color == c for x in env.grid.grid))
-    for desc in (f"unlock:{color}:door", absent):  # no key in hand; no such object
+    goal = env.goal_obj  # behind the locked door: no path reaches it
+    locked_away = f"goto:{goal.color}:{goal.type}"
+    for desc in (f"unlock:{color}:door", absent, locked_away):  # no key in hand; no such object
         skill = lib[lib.index[desc]]
         status, k = run_skill(skill, copy.deepcopy(env))
         assert (status, k) == (SkillStatus.FAILURE, 0), desc

@@ -11,11 +11,15 @@ is one policy, conditioned on the skill's object type and color, which sees:
 - ``carrying``: the type of the carried object.
 
 A policy acts only with the primitive actions its skill needs (turn left, turn right, forward,
-and pick up or toggle). What is not learned is what the planner skills also check: the
-precondition (hands empty, a key of the door's color) and the completion test, so a learned
-skill ends with the same :class:`SkillStatus` values: SUCCESS when its sub-task is done,
-FAILURE from a wrong state (no target, wrong object picked up, a defective key), BUDGET when
-it wanders past its step budget (the option env counts it).
+and pick up or toggle). What is not learned is what the planner skills also check: whether
+the skill applies (its precondition, such as hands empty or a key of the door's color, and a
+target that some path reaches) and the completion test. So a learned skill ends with the
+same :class:`SkillStatus` values: SUCCESS when its sub-task is done, FAILURE at once from a
+wrong state (no reachable target, hands full, no key) or later (the wrong object picked up, a
+defective key), BUDGET when it wanders past its step budget (the option env counts it).
+Without the reachability test, each call of a skill whose target is locked away cost the
+whole 64-step budget instead of one step, and llmxhrl on UnlockReach got 2.5 times fewer
+decisions from its primitive-step budget and did not learn (0.04 eval success).
 
 The frozen weights are plain arrays (``<type>.npz``) read by a framework-free forward pass, with
 ``<type>.json`` beside them: the training config, the pretraining wall time and the success
@@ -261,10 +265,13 @@ class LearnedSkill(Skill):
         self._start, self._last, self._ok = frozenset(), None, False
 
     def begin(self, env) -> None:
+        # Whether the skill applies at all is the planner skill's test: its precondition, and a
+        # target that a path reaches (breadth-first search). The policy does all the acting.
         t = self.stype
         self._ok = t.precondition(env, self.color, self.obj)
         self._start = t.snapshot(env, self.color, self.obj) if self._ok else frozenset()
-        self._ok = self._ok and bool(self._start)
+        self._ok = self._ok and bool(self._start) and (
+            t.done(env, self.color, self.obj, self._start) or plan_to_face(env, set(self._start)) is not None)
         self._last = None
 
     def act(self, env) -> int | SkillStatus:

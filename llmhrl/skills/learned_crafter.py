@@ -5,9 +5,10 @@ pickaxe``, one policy each, seeing what the high-level policy sees without the g
 local semantic map (material; creature or the player's facing) and the inventory counts. A
 policy acts with the four moves and the one action its skill needs (``do``, ``place_table``,
 ``make_*``). What is not learned is what the planner skills also check, and is taken from
-them: the precondition (materials, a pickaxe, a table in the world) and the completion test
-(the skill's achievement counter goes up). So a learned skill ends with SUCCESS, FAILURE (a
-missing precondition) or BUDGET, like the planner skill it replaces; the other skills of the
+them: the precondition (materials, a pickaxe, a table in the world, a target some path
+reaches) and the completion test (the skill's achievement counter goes up). So a learned
+skill ends with SUCCESS, FAILURE (at once, from a missing precondition) or BUDGET, like the
+planner skill it replaces; the other skills of the
 library (the distractors) stay planner skills.
 """
 
@@ -20,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from llmhrl.skills.base import Skill, SkillLibrary, SkillStatus
-from llmhrl.skills.crafter import ACTIONS, CrafterSkill, _grid, crafter_skills
+from llmhrl.skills.crafter import ACTIONS, CrafterSkill, _adjacent, _around, _grid, bfs, crafter_skills
 from llmhrl.skills.learned import FrozenPolicy, SubtaskEpisodes, choose, load_policies
 
 MOVE_ACTIONS = (ACTIONS["move_left"], ACTIONS["move_right"], ACTIONS["move_up"], ACTIONS["move_down"])
@@ -33,6 +34,17 @@ class CrafterSkillType:
         self.name, self.description = name, description
         self.actions = MOVE_ACTIONS + (ACTIONS[final],)
         self.target, self.radius = target, radius  # reach within ``radius`` of a ``target`` cell
+
+    def reachable(self, env) -> bool:
+        """The planner skill's applicability test: a path reaches a cell next to (for a
+        station: within ``radius`` of) a target cell. Skills without a target always apply."""
+        if self.target is None:
+            return True
+        mask = _grid(env.world, (self.target,))
+        if not mask.any():
+            return False
+        goal = _around(mask) if self.radius else _adjacent(mask)
+        return bfs(env.world, env.player.pos, goal) is not None
 
     def distance(self, env) -> float | None:
         """Manhattan distance from the player to within ``radius`` of the nearest target
@@ -83,11 +95,12 @@ class LearnedCrafterSkill(Skill):
 
     def begin(self, env) -> None:
         self.spec.begin(env)  # records the achievement counter
+        self._reachable = self.stype.reachable(env)
 
     def act(self, env) -> int | SkillStatus:
         if self.spec.done(env):
             return SkillStatus.SUCCESS
-        if self.spec.missing(env):
+        if self.spec.missing(env) or not self._reachable:
             return SkillStatus.FAILURE
         return self.stype.actions[choose(self.policy.logits(crafter_obs(env)), self.rng if self.sample else None)]
 
