@@ -300,3 +300,16 @@ def test_cached_view_matches_a_fresh_one():
             env.__dict__.pop("_llmhrl_canvas")
             np.testing.assert_array_equal(cached, skill_view(env, cells))
             env.step(a)
+
+
+def test_init_from_a_type_or_a_mapping():
+    from omegaconf import OmegaConf
+
+    from llmhrl.runner.pretrain import _init_from
+
+    one = OmegaConf.create({"init_from": "goto"})
+    assert _init_from(one, "pick") == "goto" and _init_from(one, "goto") is None
+    per = OmegaConf.create({"init_from": {"default": "collect_wood", "make_stone_pickaxe": "make_wood_pickaxe"}})
+    assert _init_from(per, "make_stone_pickaxe") == "make_wood_pickaxe"
+    assert _init_from(per, "place_table") == "collect_wood" and _init_from(per, "collect_wood") is None
+    assert _init_from(OmegaConf.create({"init_from": None}), "pick") is None

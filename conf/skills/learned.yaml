@@ -12,7 +12,8 @@ pretrain:
   out: runs/skills/minigrid   # <out>/<type>/: metrics.jsonl, checkpoint.pt, <type>.npz, <type>.json
   env_steps: 500000   # primitive steps per skill type
   steps: {open_box: 1000000}   # per-type budgets that replace env_steps (OpenBox learned slowest)
-  init_from: goto     # later types start their observation trunk from this type's (shared navigation)
+  init_from: goto     # later types start their observation trunk from this type's (shared navigation);
+                      # a mapping {default: T, <type>: T2, ...} picks one per type
   eval_episodes: 500  # fresh sub-task episodes for the success rate written beside the weights
   shaping: 0.05       # potential-based shaping per step of planner distance to the target
   step_cost: 0.0      # reward per step (the shaping already prefers short paths)
@@ -34,8 +35,8 @@ pretrain:
     types: [collect_wood, place_table, make_wood_pickaxe, collect_stone, make_stone_pickaxe]
     out: runs/skills/crafter
     env_steps: 150000
-    steps: {place_table: 20000, make_wood_pickaxe: 50000, make_stone_pickaxe: 50000}   # one-action skills
+    steps: {place_table: 20000}   # a one-action skill
     reuse: 4          # episodes started from each played-to-the-skill world (a copy each)
-    init_from: collect_wood
+    init_from: {default: collect_wood, make_stone_pickaxe: make_wood_pickaxe}   # both walk to a table
     shaping: 0.02     # per step of distance to the nearest target material (tree, stone, table)
     eval_episodes: 200

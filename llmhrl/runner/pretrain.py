@@ -144,8 +144,8 @@ def pretrain(cfg: DictConfig, name: str, out: Path, progress: bool = True) -> di
     if ckpt.exists():
         collector, state = restore(ckpt, learner, gen)
         iteration, steps_done, episodes = state["iteration"], state["hl_steps"], state["episodes"]
-    elif p.get("init_from") and p.init_from != name:
-        _warm_start(learner, out.parent / p.init_from / "checkpoint.pt")
+    elif _init_from(p, name):
+        _warm_start(learner, out.parent / _init_from(p, name) / "checkpoint.pt")
     trim_metrics(metrics, iteration)
     wall0 = _wall(metrics)
     bar = tqdm(total=budget, initial=min(collector.env_steps, budget), unit="step", disable=not progress,
@@ -183,6 +183,15 @@ def pretrain(cfg: DictConfig, name: str, out: Path, progress: bool = True) -> di
             "retrain": f"llmhrl skills pretrain env={cfg.env.name} skills.pretrain.{'' if cfg.env.name == 'minigrid' else 'crafter.'}types=[{name}] train.force=true"}
     save_atomic_json(meta, meta_path)
     return meta
+
+
+def _init_from(p: DictConfig, name: str) -> str | None:
+    """The skill type whose trunk ``name`` starts from (``init_from``: a type, or a mapping
+    with a ``default``); None for itself or for none."""
+    src = p.get("init_from")
+    if src is not None and not isinstance(src, str):
+        src = src.get(name, src.get("default"))
+    return None if src in (None, name) else str(src)
 
 
 def _warm_start(learner: PPOLearner, path: Path) -> None:
