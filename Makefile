@@ -43,9 +43,10 @@ reproduce-figures:
 	  $(BIN)/llmhrl plot multirun/$$exp --out figures/$$exp || exit 1; \
 	done
 
-# retrain the shipped MiniGrid skill weights (llmhrl/skills/weights/minigrid) from scratch
+# retrain the shipped skill weights (llmhrl/skills/weights/<env>) from scratch
 pretrain-skills:
 	$(BIN)/llmhrl skills pretrain env=minigrid train.force=true --ship llmhrl/skills/weights/minigrid $(ARGS)
+	$(BIN)/llmhrl skills pretrain env=crafter train.force=true --ship llmhrl/skills/weights/crafter $(ARGS)
 
 prior-quality:
 	$(BIN)/llmhrl train -m experiment=prior_quality $(ARGS)

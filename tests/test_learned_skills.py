@@ -260,7 +260,7 @@ def test_crafter_tiny_pretraining(tmp_path):
     meta = pretrain(cfg, "make_wood_pickaxe", tmp_path / "m", progress=False)
     assert meta["env"] == "crafter" and meta["eval_episodes"] == 3
     assert meta["planner_success"] == 1.0
-    assert "skills.pretrain.crafter.types=[make_wood_pickaxe]" in meta["retrain"]
+    assert meta["retrain"].startswith("llmhrl skills pretrain env=crafter train.force=true")
     rows = [json.loads(line) for line in (tmp_path / "m" / "metrics.jsonl").open()]
     assert rows[-1]["env_steps"] >= 512
 

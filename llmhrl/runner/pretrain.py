@@ -180,7 +180,8 @@ def pretrain(cfg: DictConfig, name: str, out: Path, progress: bool = True) -> di
     meta = {"skill_type": name, "env": cfg.env.name, "seed": seed, "train_env_steps": collector.env_steps,
             "pretrain_wall_s": wall, "eval_episodes": int(p.eval_episodes), **result,
             "config": OmegaConf.to_container(p, resolve=True),
-            "retrain": f"llmhrl skills pretrain env={cfg.env.name} skills.pretrain.{'' if cfg.env.name == 'minigrid' else 'crafter.'}types=[{name}] train.force=true"}
+            # the types after the first start from its trunk, so they retrain in one run
+            "retrain": f"llmhrl skills pretrain env={cfg.env.name} train.force=true (make pretrain-skills)"}
     save_atomic_json(meta, meta_path)
     return meta
 
