@@ -267,11 +267,15 @@ app.add_typer(skills_app, name="skills")
 
 
 def _skills_cfg(overrides):
+    from llmhrl.runner.build import ConfigError
     from llmhrl.runner.pretrain import check
     from llmhrl.runner.prior_tools import compose_cfg
 
     cfg = compose_cfg(["skills=learned", *(overrides or [])])
-    types = check(cfg)
+    try:
+        types = check(cfg)
+    except ConfigError as e:
+        raise typer.BadParameter(str(e)) from None
     return cfg, types
 
 
@@ -288,8 +292,13 @@ def skills_pretrain(
     from llmhrl.runner.pretrain import settings, pretrain_all
     from llmhrl.runner.pretrain import ship as ship_weights
 
+    from llmhrl.runner.build import ConfigError
+
     cfg, _ = _skills_cfg(overrides)
-    metas = pretrain_all(cfg, progress=progress)
+    try:
+        metas = pretrain_all(cfg, progress=progress)
+    except ConfigError as e:
+        raise typer.BadParameter(str(e)) from None
     typer.echo("| skill type | steps | wall s | learned success | planner success |")
     typer.echo("|---|---|---|---|---|")
     for t, m in metas.items():
