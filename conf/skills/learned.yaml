@@ -37,6 +37,7 @@ pretrain:
     env_steps: 150000
     steps: {place_table: 20000}   # a one-action skill
     reuse: 4          # episodes started from each played-to-the-skill world (a copy each)
+    death_penalty: 1.0   # reward on dying (without it, collect stone and make stone pickaxe walked into lava)
     init_from: {default: collect_wood, make_stone_pickaxe: make_wood_pickaxe}   # both walk to a table
     shaping: 0.02     # per step of distance to the nearest target material (tree, stone, table)
     eval_episodes: 200

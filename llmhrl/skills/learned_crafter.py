@@ -126,14 +126,17 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
     several planner skills, so each one starts ``reuse`` episodes (a copy each time, with
     its own random moves): the short skills (place table: one step) would otherwise spend
     nearly all their time generating worlds. Reward: 1 when the achievement counter goes
-    up, plus potential-based shaping on the distance to the nearest target material (a training
-    signal only). An episode ends on success, death or after ``budget`` steps.
+    up, minus ``death_penalty`` on dying (stone lies by lava, and a skill that walks into it ends
+    the whole task), plus potential-based shaping on the distance to the nearest target
+    material (a training signal only). An episode ends on success, death or after ``budget``
+    steps.
     """
 
     def __init__(self, stype: CrafterSkillType, make_env: Callable, planner: SkillLibrary, budget: int = 120,
                  shaping: float = 0.02, step_cost: float = 0.0, task: str = "make_stone_pickaxe",
-                 reuse: int = 4):
+                 reuse: int = 4, death_penalty: float = 1.0):
         self.stype, self.planner, self.budget, self.reuse = stype, planner, budget, reuse
+        self.death_penalty = death_penalty
         self._snapshot, self._uses = None, 0
         self.shaping, self.step_cost = shaping, step_cost
         self.task_env = make_env(task)
@@ -210,7 +213,7 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
         env.step(int(self.stype.actions[int(action)]))
         success = self._spec.done(env)
         dead = env.player.health <= 0
-        reward = self._reward(success, success or dead)
+        reward = self._reward(success, success or dead) - (self.death_penalty if dead else 0.0)
         terminated = success or dead
         truncated = not terminated and self._t >= self.budget
         return crafter_obs(env), reward, terminated, truncated, {"duration": 1, "success": success}
