@@ -47,10 +47,10 @@ def test_view_is_egocentric(d):
 
 def test_view_marks_only_the_skills_targets():
     env = _env()
-    obs = skill_obs(env, SKILL_TYPES["unlock"], env.door.color, "door")
+    obs = skill_obs(env, SKILL_TYPES["unlock"].make(env.door.color, "door"))
     assert obs["view"][..., 1].sum() == 1  # one locked door
     assert obs["view"][..., 2].max() == 2  # its state channel says locked
-    none = skill_obs(env, SKILL_TYPES["goto"], "purple", "ball")["view"][..., 1].sum()
+    none = skill_obs(env, SKILL_TYPES["goto"].make("purple", "ball"))["view"][..., 1].sum()
     n_balls = sum(1 for c in env.grid.grid if c is not None and c.type == "ball" and c.color == "purple")
     assert none == n_balls
 
@@ -65,7 +65,7 @@ def test_frozen_forward_matches_the_trained_network():
             p.add_(0.1 * torch.randn_like(p))
     policy = FrozenPolicy({k: v.astype(np.float32) for k, v in export(learner).items()}, {})
     env = _env()
-    obs = skill_obs(env, SKILL_TYPES["pick"], "red", "key")
+    obs = skill_obs(env, SKILL_TYPES["pick"].make("red", "key"))
     td = learner.obs_td([obs])
     td["prior_bias"] = torch.zeros(1, 4)
     expect = learner.logits(td)[0].numpy()
@@ -289,13 +289,12 @@ def test_cached_view_matches_a_fresh_one():
     for _ in range(4):
         sub = env.oracle_subtask()
         skill = lib[lib.index[sub]]
-        t = skill.stype
         skill.begin(env)
         for _k in range(64):
             a = skill.act(env)
             if isinstance(a, SkillStatus):
                 break
-            cells = t.targets(env, skill.color, skill.obj)
+            cells = skill.spec.targets(env)
             cached = skill_view(env, cells)
             env.__dict__.pop("_llmhrl_canvas")
             np.testing.assert_array_equal(cached, skill_view(env, cells))

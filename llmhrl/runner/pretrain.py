@@ -34,25 +34,17 @@ from llmhrl.learners.rollout import Collector
 from llmhrl.runner import build
 from llmhrl.runner.train import restore, save_checkpoint, trim_metrics
 from llmhrl.skills.base import SkillStatus
-from llmhrl.skills.learned import SKILL_TYPES, FrozenPolicy, SubtaskEnv, obs_spec
+from llmhrl.skills.learned import SKILL_TYPES, FrozenPolicy, SubtaskEnv, obs_spec, skill_types
 
 EVAL_SEED_BASE = 7_000_000  # evaluation episodes never start where training episodes did
 
 
-def skill_types(env_name: str) -> dict:
-    if env_name == "minigrid":
-        return SKILL_TYPES
-    if env_name == "crafter":
-        from llmhrl.skills.learned_crafter import CRAFTER_SKILL_TYPES
-
-        return CRAFTER_SKILL_TYPES
-    raise build.ConfigError(f"learned skills exist for env=minigrid and env=crafter, not env={env_name}")
-
-
 def check(cfg: DictConfig) -> list[str]:
-    known = skill_types(cfg.env.name)
-    p = cfg.skills.pretrain
-    types = list(p.types if cfg.env.name == "minigrid" else p.crafter.types)
+    try:
+        known = skill_types(cfg.env.name)
+    except ValueError as e:
+        raise build.ConfigError(str(e)) from None
+    types = list(settings(cfg).types)
     unknown = [t for t in types if t not in known]
     if unknown:
         raise build.ConfigError(f"unknown {cfg.env.name} skill type(s) {unknown}; choose from {list(known)}")
@@ -138,13 +130,13 @@ def pretrain(cfg: DictConfig, name: str, out: Path, progress: bool = True) -> di
     collector = Collector(envs, learner, envs[0].n_actions, seed=seed)
     gen = torch.Generator().manual_seed(seed)
     budget = int((p.get("steps") or {}).get(name, p.env_steps))
-    iteration, steps_done, episodes = 0, 0, 0
+    iteration, episodes = 0, 0
     ckpt, metrics = out / "checkpoint.pt", out / "metrics.jsonl"
     if cfg.train.force:
         ckpt.unlink(missing_ok=True)
     if ckpt.exists():
         collector, state = restore(ckpt, learner, gen)
-        iteration, steps_done, episodes = state["iteration"], state["hl_steps"], state["episodes"]
+        iteration, episodes = state["iteration"], state["episodes"]
     elif _init_from(p, name):
         _warm_start(learner, out.parent / _init_from(p, name) / "checkpoint.pt")
     trim_metrics(metrics, iteration)
@@ -171,7 +163,7 @@ def pretrain(cfg: DictConfig, name: str, out: Path, progress: bool = True) -> di
         bar.update(min(collector.env_steps, budget) - bar.n)
         bar.set_postfix(success=f"{row['train_success'] or 0:.2f}", sps=f"{row['steps_per_s']:.0f}")
         if iteration % int(cfg.train.checkpoint_every) == 0 or collector.env_steps >= budget:
-            save_checkpoint(ckpt, learner, collector, gen, iteration, steps_done, episodes, None)
+            save_checkpoint(ckpt, learner, collector, gen, iteration, collector.env_steps, episodes, None)
     bar.close()
     wall = wall0 + time.perf_counter() - t0
     arrays = export(learner)

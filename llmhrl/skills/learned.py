@@ -35,11 +35,11 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-from minigrid.core.constants import COLOR_NAMES, DIR_TO_VEC, OBJECT_TO_IDX
+from minigrid.core.constants import COLOR_NAMES, OBJECT_TO_IDX
 
 from llmhrl.skills.base import Skill, SkillLibrary, SkillStatus
-from llmhrl.skills.minigrid import (DONE, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE, Drop, find,
-                                    plan_to_face)
+from llmhrl.skills.minigrid import (FORWARD, LEFT, RIGHT, GoToObject, OpenBox, OpenDoor, PickupObject,
+                                    PlannerSkill, UnlockDoor, find, minigrid_skills, plan_to_face)
 
 VIEW = 25  # 2 * 13 - 1: the whole 13x13 grid is in view wherever the agent stands
 HALF = VIEW // 2
@@ -47,71 +47,44 @@ N_TYPES = max(OBJECT_TO_IDX.values()) + 1
 
 
 class SkillType:
-    """One learnable skill type: its description verb, object types, primitive actions and
-    the state tests that say which cells are targets and when the sub-task is done."""
+    """One learnable skill type: the planner skill class it learns (whose precondition,
+    targets, completion and stuck tests it keeps), its object types, its primitive actions
+    and the tasks whose states its sub-task episodes start from."""
 
-    def __init__(self, name: str, verb: str, objects: tuple[str, ...], final: int | None,
-                 tasks: tuple[str, ...]):
-        self.name, self.verb, self.objects, self.final = name, verb, objects, final
+    def __init__(self, name: str, planner: type[PlannerSkill], objects: tuple[str, ...], tasks: tuple[str, ...]):
+        self.name, self.planner, self.objects, self.tasks = name, planner, objects, tasks
+        final = planner.final_action
         self.actions = (LEFT, RIGHT, FORWARD) + ((final,) if final is not None else ())
-        self.tasks = tasks  # MiniGrid tasks whose states the sub-task episodes start from
 
-    def describe(self, color: str, obj: str) -> str:
-        return f"{self.verb}:{color}:{obj}"
-
-    def targets(self, env, color: str, obj: str) -> set[tuple[int, int]]:
-        if self.name == "open_door":
-            return find(env, "door", color, lambda d: not d.is_open and not d.is_locked)
-        if self.name == "unlock":
-            return find(env, "door", color, lambda d: d.is_locked)
-        return find(env, obj, color)
-
-    def precondition(self, env, color: str, obj: str) -> bool:
-        c = env.carrying
-        if self.name == "pick":
-            return c is None
-        if self.name == "unlock":
-            return c is not None and c.type == "key" and c.color == color
-        return True
-
-    def snapshot(self, env, color: str, obj: str):
-        """What the completion test compares against: the targets when the skill begins."""
-        return frozenset(self.targets(env, color, obj))
-
-    def done(self, env, color: str, obj: str, start) -> bool:
-        if self.name == "goto":
-            front = env.grid.get(*env.front_pos)
-            return front is not None and front.type == obj and front.color == color
-        if self.name == "pick":
-            c = env.carrying
-            return c is not None and c.type == obj and c.color == color
-        if self.name in ("open_door", "unlock"):  # a door that was a target now is open
-            return any(getattr(env.grid.get(x, y), "is_open", False) for x, y in start)
-        if self.name == "open_box":  # a target box was toggled away (replaced by its contents)
-            return any(not (cell := env.grid.get(x, y)) or cell.type != "box" for x, y in start)
-        raise ValueError(self.name)
-
-    def failed(self, env, color: str, obj: str, start, last_action: int | None) -> bool:
-        """A state the skill cannot finish from: the wrong object in hand, or a toggle of a
-        target door that left it locked (a defective key)."""
-        if self.name == "pick":
-            return env.carrying is not None
-        if self.name == "unlock" and last_action == TOGGLE:
-            front = env.grid.get(*env.front_pos)
-            return tuple(env.front_pos) in start and front is not None and front.is_locked
-        return False
+    def make(self, color: str, obj: str, budget: int = 64) -> PlannerSkill:
+        """The planner skill ``<verb>:<color>:<obj>`` of this type."""
+        if self.planner in (GoToObject, PickupObject):
+            return self.planner(color, obj, budget)
+        return self.planner(color, budget)
 
 
 _ALL = ("unlock_reach", "key_corridor_v0", "key_corridor_v1")
 SKILL_TYPES: dict[str, SkillType] = {
     t.name: t for t in (
-        SkillType("goto", "goto", ("ball", "box", "key"), None, _ALL),
-        SkillType("pick", "pick", ("ball", "box", "key"), PICKUP, _ALL),
-        SkillType("open_door", "open", ("door",), TOGGLE, ("key_corridor_v1",)),
-        SkillType("unlock", "unlock", ("door",), TOGGLE, _ALL),
-        SkillType("open_box", "open", ("box",), TOGGLE, _ALL),
+        SkillType("goto", GoToObject, ("ball", "box", "key"), _ALL),
+        SkillType("pick", PickupObject, ("ball", "box", "key"), _ALL),
+        SkillType("open_door", OpenDoor, ("door",), ("key_corridor_v1",)),
+        SkillType("unlock", UnlockDoor, ("door",), _ALL),
+        SkillType("open_box", OpenBox, ("box",), _ALL),
     )
 }
+_TYPE_OF = {t.planner: t for t in SKILL_TYPES.values()}
+
+
+def skill_types(env_name: str) -> dict:
+    """The learnable skill types of an env family."""
+    if env_name == "crafter":
+        from llmhrl.skills.learned_crafter import CRAFTER_SKILL_TYPES
+
+        return CRAFTER_SKILL_TYPES
+    if env_name == "minigrid":
+        return SKILL_TYPES
+    raise ValueError(f"learned skills exist for env=minigrid and env=crafter, not env={env_name}")
 
 
 # -- observation ---------------------------------------------------------------------------
@@ -154,9 +127,10 @@ def _encode(env) -> np.ndarray:
     return enc() if enc is not None else env.grid.encode()
 
 
-def skill_obs(env, stype: SkillType, color: str, obj: str) -> dict[str, np.ndarray]:
+def skill_obs(env, skill: PlannerSkill) -> dict[str, np.ndarray]:
+    """What a learned skill's policy sees when running ``skill`` (its targets marked)."""
     c = env.carrying
-    return {"view": skill_view(env, stype.targets(env, color, obj)),
+    return {"view": skill_view(env, skill.targets(env)),
             "carrying": np.array([OBJECT_TO_IDX[c.type] if c is not None else 0], dtype=np.int64)}
 
 
@@ -230,11 +204,7 @@ def weights_dir(env_name: str = "minigrid") -> Path:
 def load_policies(directory: Path | str | None = None, env: str = "minigrid",
                   types=None) -> dict[str, FrozenPolicy]:
     """The frozen policy of each skill type of ``env`` from ``directory`` (default: shipped)."""
-    if types is None:
-        if env == "crafter":
-            from llmhrl.skills.learned_crafter import CRAFTER_SKILL_TYPES as types
-        else:
-            types = SKILL_TYPES
+    types = skill_types(env) if types is None else types
     directory = Path(directory) if directory else weights_dir(env)
     missing = [t for t in types if not (directory / f"{t}.npz").exists()]
     if missing:
@@ -254,55 +224,44 @@ def choose(logits: np.ndarray, rng: np.random.Generator | None) -> int:
 
 
 class LearnedSkill(Skill):
-    """A frozen policy run as a skill: ``verb:color:object`` like the planner skill it
-    replaces, with the same preconditions and completion tests."""
+    """A frozen policy run as a skill: the planner skill it replaces (same description) decides
+    whether it applies (precondition and a target some path reaches), when it is done and
+    when it is stuck; the policy does all the acting."""
 
-    def __init__(self, stype: SkillType, color: str, obj: str, policy: FrozenPolicy, budget: int = 64,
-                 sample: bool = False, seed: int = 0):
-        super().__init__(stype.describe(color, obj), budget)
-        self.stype, self.color, self.obj, self.policy, self.sample = stype, color, obj, policy, sample
+    def __init__(self, spec: PlannerSkill, policy: FrozenPolicy, sample: bool = False, seed: int = 0):
+        super().__init__(spec.description, spec.budget)
+        self.spec, self.policy, self.sample = spec, policy, sample
+        self.actions = _TYPE_OF[type(spec)].actions
         self.rng = np.random.default_rng(seed)
-        self._start, self._last, self._ok = frozenset(), None, False
+        self._last = None
 
     def begin(self, env) -> None:
-        # Whether the skill applies at all is the planner skill's test: its precondition, and a
-        # target that a path reaches (breadth-first search). The policy does all the acting.
-        t = self.stype
-        self._ok = t.precondition(env, self.color, self.obj)
-        self._start = t.snapshot(env, self.color, self.obj) if self._ok else frozenset()
-        self._ok = self._ok and bool(self._start) and (
-            t.done(env, self.color, self.obj, self._start) or plan_to_face(env, set(self._start)) is not None)
+        self.spec.begin(env)
         self._last = None
 
     def act(self, env) -> int | SkillStatus:
-        t = self.stype
-        if not self._ok:
+        spec = self.spec
+        if not spec.applies:
             return SkillStatus.FAILURE
-        if t.done(env, self.color, self.obj, self._start):
+        if spec.done(env):
             return SkillStatus.SUCCESS
-        if t.failed(env, self.color, self.obj, self._start, self._last):
+        if spec.stuck(env, self._last):
             return SkillStatus.FAILURE
-        self._last = t.actions[choose(self.policy.logits(skill_obs(env, t, self.color, self.obj)),
-                                      self.rng if self.sample else None)]
+        logits = self.policy.logits(skill_obs(env, spec))
+        self._last = self.actions[choose(logits, self.rng if self.sample else None)]
         return self._last
 
 
 def learned_minigrid_skills(directory: Path | str | None = None, colors=COLOR_NAMES, budget: int = 64,
                             sample: bool = False, seed: int = 0) -> SkillLibrary:
     """The MiniGrid library of :func:`~llmhrl.skills.minigrid.minigrid_skills`, in the same order
-    and with the same descriptions, with each skill's policy learned (Drop stays a two-step
+    and with the same descriptions, with each skill's acting learned (Drop stays a two-step
     controller)."""
     pol = load_policies(directory)
-    T = SKILL_TYPES
-    skills: list[Skill] = []
-    for i, color in enumerate(colors):
-        skills += [LearnedSkill(T["goto"], color, o, pol["goto"], budget, sample, seed) for o in ("ball", "box", "key")]
-        skills += [LearnedSkill(T["pick"], color, o, pol["pick"], budget, sample, seed) for o in ("ball", "box", "key")]
-        skills += [LearnedSkill(T["open_door"], color, "door", pol["open_door"], budget, sample, seed),
-                   LearnedSkill(T["unlock"], color, "door", pol["unlock"], budget, sample, seed),
-                   LearnedSkill(T["open_box"], color, "box", pol["open_box"], budget, sample, seed)]
-    skills.append(Drop())
-    return SkillLibrary(skills, noop_action=DONE)
+    planner = minigrid_skills(colors, budget)
+    skills = [LearnedSkill(s, pol[_TYPE_OF[type(s)].name], sample, seed) if type(s) in _TYPE_OF else s
+              for s in planner.skills]
+    return SkillLibrary(skills, noop_action=planner.noop_action)
 
 
 # -- sub-task episodes for pretraining -----------------------------------------------------
@@ -314,8 +273,7 @@ class SubtaskEpisodes:
 
     rng: np.random.Generator
     env_steps = 0
-    decisions = 0
-    _t = 0
+    decisions = 0  # steps of the current episode
     _phi = 0.0
 
     def reset(self, seed: int | None = None):
@@ -323,7 +281,7 @@ class SubtaskEpisodes:
             self.rng = np.random.default_rng(seed)
         while not self._try_start():
             pass
-        self._t, self.decisions = 0, 0
+        self.decisions = 0
         self._phi = self._potential()
         return self._obs(), {}
 
@@ -332,7 +290,6 @@ class SubtaskEpisodes:
         phi = 0.0 if ended else self._potential()
         reward = (1.0 if success else 0.0) - self.step_cost + (phi - self._phi)
         self._phi = phi
-        self._t += 1
         self.env_steps += 1
         self.decisions += 1
         return reward
@@ -372,8 +329,8 @@ class SubtaskEnv(SubtaskEpisodes):
         self.rng = np.random.default_rng(0)
         self.env_steps, self.decisions = 0, 0
         self.env = None
-        self.color = self.obj = None
-        self._start, self._t, self._phi = frozenset(), 0, 0.0
+        self.skill: PlannerSkill | None = None  # this episode's skill (targets, tests)
+        self._phi = 0.0
 
     @property
     def n_actions(self) -> int:
@@ -413,54 +370,50 @@ class SubtaskEnv(SubtaskEpisodes):
         env.goal_obj = None
         if t.name == "pick" and env.carrying is not None and not self._run_planner(env, "drop"):
             return False
-        if not t.precondition(env, "", "") and t.name != "unlock":
-            return False
         for _ in range(int(self.rng.integers(0, 9))):  # a few random moves: varied poses
             env.step(int(self.rng.integers(3)))
         # a target the skill can reach: any of its object types and colors present
         choices = []
         for obj in t.objects:
             for color in COLOR_NAMES:
-                if not t.precondition(env, color, obj):
-                    continue
-                cells = t.targets(env, color, obj)
-                if cells and plan_to_face(env, cells) and not t.done(env, color, obj, frozenset(cells)):
-                    choices.append((color, obj))
+                skill = t.make(color, obj, self.budget)
+                skill.begin(env)  # applies: precondition and a reachable target; not yet faced
+                if skill.applies and plan_to_face(env, skill.start) and not skill.done(env):
+                    choices.append(skill)
         if not choices:
             return False
-        self.color, self.obj = choices[int(self.rng.integers(len(choices)))]
+        self.skill = choices[int(self.rng.integers(len(choices)))]
         self.env = env
-        self._start = t.snapshot(env, self.color, self.obj)
         return True
 
     # -- for evaluation beside the planner ---------------------------------------------------
     def description(self) -> str:
-        return self.stype.describe(self.color, self.obj)
+        return self.skill.description
 
     def learned_skill(self, policy: FrozenPolicy, budget: int, sample: bool, seed: int) -> Skill:
-        return LearnedSkill(self.stype, self.color, self.obj, policy, budget, sample, seed)
+        return LearnedSkill(self.stype.make(self.skill.color, self.skill.obj_type, budget), policy, sample, seed)
 
     def planner_skill(self) -> Skill:
         return self.planner[self.planner.index[self.description()]]
 
     # -- stepping --------------------------------------------------------------------------
     def _obs(self):
-        return skill_obs(self.env, self.stype, self.color, self.obj)
+        return skill_obs(self.env, self.skill)
 
     def _potential(self) -> float:
-        plan = plan_to_face(self.env, set(self._start))
+        plan = plan_to_face(self.env, self.skill.start)
         if plan is None:
             return 0.0
-        return -self.shaping * (len(plan) + (self.stype.final is not None))
+        return -self.shaping * (len(plan) + (self.skill.final_action is not None))
 
     def step(self, action: int):
-        t, env = self.stype, self.env
-        prim = t.actions[int(action)]
+        env, skill = self.env, self.skill
+        prim = self.stype.actions[int(action)]
         env.step(prim)
-        success = t.done(env, self.color, self.obj, self._start)
-        failed = not success and t.failed(env, self.color, self.obj, self._start, prim)
+        success = skill.done(env)
+        failed = not success and skill.stuck(env, prim)
         reward = self._reward(success, success or failed)
         terminated = success or failed
-        truncated = not terminated and self._t >= self.budget
+        truncated = not terminated and self.decisions >= self.budget
         info = {"duration": 1, "success": success}
         return self._obs(), reward, terminated, truncated, info

@@ -143,7 +143,7 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
         self.rng = np.random.default_rng(0)
         self.env_steps, self.decisions = 0, 0
         self.color = self.obj = None
-        self._t, self._phi = 0, 0.0
+        self._phi = 0.0
         self._spec = planner[planner.index[stype.description]]
 
     @property
@@ -215,7 +215,7 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
         dead = env.player.health <= 0
         reward = self._reward(success, success or dead) - (self.death_penalty if dead else 0.0)
         terminated = success or dead
-        truncated = not terminated and self._t >= self.budget
+        truncated = not terminated and self.decisions >= self.budget
         return crafter_obs(env), reward, terminated, truncated, {"duration": 1, "success": success}
 
     # -- for evaluation beside the planner ---------------------------------------------------

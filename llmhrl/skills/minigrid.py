@@ -124,7 +124,13 @@ def find(env, obj_type: str, color: str, where=None) -> set[tuple[int, int]]:
 
 
 class PlannerSkill(Skill):
-    """A skill = target objects + final primitive action + success test."""
+    """A skill = target objects + final primitive action + success test.
+
+    ``begin`` records the targets (``start``) and plans a shortest path to face the nearest; a
+    skill ``applies`` when it has a plan. The completion test ``done`` holds when any of the
+    targets reached its end state, whoever drove the agent there: the learned skills
+    (:mod:`llmhrl.skills.learned`) run the same object with a policy instead of the plan.
+    ``stuck`` says when the sub-task can no longer be completed by acting on."""
 
     verb = ""
     final_action: int | None = None
@@ -133,7 +139,7 @@ class PlannerSkill(Skill):
         super().__init__(f"{self.verb}:{color}:{obj_type}", budget)
         self.color, self.obj_type = color, obj_type
         self._plan: list[int] | None = None
-        self._target = None
+        self.start: frozenset[tuple[int, int]] = frozenset()
 
     def precondition(self, env) -> bool:
         return True
@@ -144,25 +150,21 @@ class PlannerSkill(Skill):
     def done(self, env) -> bool:
         raise NotImplementedError
 
+    def stuck(self, env, last_action: int | None) -> bool:
+        return False
+
+    @property
+    def applies(self) -> bool:
+        return self._plan is not None
+
     def begin(self, env) -> None:
-        self._plan = None
+        self._plan, self.start = None, frozenset()
         if not self.precondition(env):
             return
-        plan = plan_to_face(env, self.targets(env))
+        self.start = frozenset(self.targets(env))
+        plan = plan_to_face(env, self.start)
         if plan is not None:
             self._plan = plan + ([self.final_action] if self.final_action is not None else [])
-            self._target = env.grid.get(*self._facing_after(env, plan))
-
-    def _facing_after(self, env, plan):
-        x, y, d = int(env.agent_pos[0]), int(env.agent_pos[1]), int(env.agent_dir)
-        for a in plan:
-            if a == LEFT:
-                d = (d - 1) % 4
-            elif a == RIGHT:
-                d = (d + 1) % 4
-            else:
-                x, y = x + DIR_TO_VEC[d][0], y + DIR_TO_VEC[d][1]
-        return x + DIR_TO_VEC[d][0], y + DIR_TO_VEC[d][1]
 
     def act(self, env) -> int | SkillStatus:
         if self._plan is None:
@@ -171,6 +173,9 @@ class PlannerSkill(Skill):
             return self._plan.pop(0)
         return SkillStatus.SUCCESS if self.done(env) else SkillStatus.FAILURE
 
+    def _matches(self, obj) -> bool:
+        return obj is not None and obj.type == self.obj_type and obj.color == self.color
+
 
 class GoToObject(PlannerSkill):
     """Go to (face) the nearest object of this type and color."""
@@ -178,7 +183,7 @@ class GoToObject(PlannerSkill):
     verb = "goto"
 
     def done(self, env):
-        return env.grid.get(*env.front_pos) is self._target
+        return self._matches(env.grid.get(*env.front_pos))
 
 
 class PickupObject(PlannerSkill):
@@ -191,7 +196,10 @@ class PickupObject(PlannerSkill):
         return env.carrying is None
 
     def done(self, env):
-        return env.carrying is self._target
+        return self._matches(env.carrying)
+
+    def stuck(self, env, last_action):  # the wrong object in hand
+        return env.carrying is not None and not self.done(env)
 
 
 class OpenDoor(PlannerSkill):
@@ -207,7 +215,7 @@ class OpenDoor(PlannerSkill):
         return find(env, "door", self.color, lambda d: not d.is_open and not d.is_locked)
 
     def done(self, env):
-        return self._target.is_open
+        return any(getattr(env.grid.get(x, y), "is_open", False) for x, y in self.start)
 
 
 class UnlockDoor(OpenDoor):
@@ -222,6 +230,12 @@ class UnlockDoor(OpenDoor):
     def targets(self, env):
         return find(env, "door", self.color, lambda d: d.is_locked)
 
+    def stuck(self, env, last_action):  # a toggle left the target door locked: a defective key
+        if last_action != TOGGLE or tuple(env.front_pos) not in self.start:
+            return False
+        front = env.grid.get(*env.front_pos)
+        return front is not None and front.is_locked
+
 
 class OpenBox(PlannerSkill):
     """Open a box of this color, revealing what it holds."""
@@ -232,8 +246,8 @@ class OpenBox(PlannerSkill):
     def __init__(self, color: str, budget: int = 64):
         super().__init__(color, "box", budget)
 
-    def done(self, env):
-        return env.grid.get(*env.front_pos) is not self._target
+    def done(self, env):  # a target box was toggled away (replaced by its contents)
+        return any(not self._matches(env.grid.get(x, y)) for x, y in self.start)
 
 
 class Drop(Skill):
