@@ -170,8 +170,7 @@ def test_defective_key_fails_the_learned_unlock():
     p_status, _ = run_skill(planner[planner.index[f"unlock:{color}:door"]], copy.deepcopy(env))
     status, k = run_skill(skill, env)
     assert p_status is SkillStatus.FAILURE
-    assert status in (SkillStatus.FAILURE, SkillStatus.BUDGET)
-    assert env.door.is_locked
+    assert status is SkillStatus.FAILURE and 0 < k < skill.budget  # it tried the door, saw it stay locked
 
 
 def test_library_pickles_by_reference():
@@ -252,7 +251,7 @@ def test_crafter_shipped_weights_measured():
     policies = load_policies(env="crafter")
     for name, pol in policies.items():
         assert pol.meta["skill_type"] == name and pol.meta["env"] == "crafter"
-        assert pol.meta["eval_episodes"] >= 100 and 0.0 <= pol.meta["learned_success"] <= 1.0
+        assert pol.meta["eval_episodes"] >= 100 and pol.meta["learned_success"] >= 0.8, (name, pol.meta)
 
 
 def test_crafter_tiny_pretraining(tmp_path):
