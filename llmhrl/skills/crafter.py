@@ -116,6 +116,11 @@ class CrafterSkill(Skill):
         """A precondition the agent cannot satisfy by acting now (e.g. no pickaxe)."""
         return False
 
+    def reachable(self, env) -> bool:
+        """Whether a safe path leads to where the skill acts (the learned skills' applicability
+        test; the planner finds out while walking)."""
+        return True
+
     def act(self, env):
         if self.done(env):
             return SkillStatus.SUCCESS
@@ -180,10 +185,18 @@ class Collect(CrafterSkill):
     def missing(self, env) -> bool:
         return any(env.inventory[k] < v for k, v in self.requires.items())
 
-    def step(self, env):
+    def _target(self, env) -> np.ndarray:
         target = _grid(env.world, (self.material,))
         if self.material == "grass":  # saplings hide in grass that no creature stands on
             target &= env.world._obj_map == 0
+        return target
+
+    def reachable(self, env) -> bool:
+        target = self._target(env)
+        return bool(target.any()) and bfs(env.world, env.player.pos, _adjacent(target)) is not None
+
+    def step(self, env):
+        target = self._target(env)
         if not target.any():
             return SkillStatus.FAILURE
         act = self.face(env, target)
@@ -261,11 +274,18 @@ class Make(CrafterSkill):
             return True
         return any(env.count(s) == 0 for s in self.nearby)  # no table (furnace) in the world
 
-    def step(self, env):
+    def _goal(self, env) -> np.ndarray:
+        """Where the stations are all within reach (crafter's ``nearby(pos, 1)``)."""
         goal = np.ones(env.world.area, dtype=bool)
         for station in self.nearby:
             goal &= _around(_grid(env.world, (station,)))
-        move = self.walk(env, goal)
+        return goal
+
+    def reachable(self, env) -> bool:
+        return bfs(env.world, env.player.pos, self._goal(env)) is not None
+
+    def step(self, env):
+        move = self.walk(env, self._goal(env))
         if move is None:
             return ACTIONS[f"make_{self.name}"]
         return move

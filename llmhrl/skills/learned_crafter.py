@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from llmhrl.skills.base import Skill, SkillLibrary, SkillStatus
-from llmhrl.skills.crafter import ACTIONS, CrafterSkill, _adjacent, _around, _grid, bfs, crafter_skills
+from llmhrl.skills.crafter import ACTIONS, CrafterSkill, _grid, crafter_skills
 from llmhrl.skills.learned import FrozenPolicy, SubtaskEpisodes, choose, load_policies
 
 MOVE_ACTIONS = (ACTIONS["move_left"], ACTIONS["move_right"], ACTIONS["move_up"], ACTIONS["move_down"])
@@ -34,17 +34,6 @@ class CrafterSkillType:
         self.name, self.description = name, description
         self.actions = MOVE_ACTIONS + (ACTIONS[final],)
         self.target, self.radius = target, radius  # reach within ``radius`` of a ``target`` cell
-
-    def reachable(self, env) -> bool:
-        """The planner skill's applicability test: a path reaches a cell next to (for a
-        station: within ``radius`` of) a target cell. Skills without a target always apply."""
-        if self.target is None:
-            return True
-        mask = _grid(env.world, (self.target,))
-        if not mask.any():
-            return False
-        goal = _around(mask) if self.radius else _adjacent(mask)
-        return bfs(env.world, env.player.pos, goal) is not None
 
     def distance(self, env) -> float | None:
         """Manhattan distance from the player to within ``radius`` of the nearest target
@@ -92,10 +81,11 @@ class LearnedCrafterSkill(Skill):
         super().__init__(spec.description, spec.budget)
         self.stype, self.spec, self.policy, self.sample = stype, spec, policy, sample
         self.rng = np.random.default_rng(seed)
+        self._reachable = False
 
     def begin(self, env) -> None:
         self.spec.begin(env)  # records the achievement counter
-        self._reachable = self.stype.reachable(env)
+        self._reachable = self.spec.reachable(env)
 
     def act(self, env) -> int | SkillStatus:
         if self.spec.done(env):
