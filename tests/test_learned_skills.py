@@ -311,3 +311,28 @@ def test_init_from_a_type_or_a_mapping():
     assert _init_from(per, "make_stone_pickaxe") == "make_wood_pickaxe"
     assert _init_from(per, "place_table") == "collect_wood" and _init_from(per, "collect_wood") is None
     assert _init_from(OmegaConf.create({"init_from": None}), "pick") is None
+
+
+def test_explored_prefixes_reach_states_off_the_oracles_plan():
+    """With skills.pretrain.explore, sub-task starts include what an exploring high level does
+    (a room the goal says to avoid opened, a defective key in hand); along the oracle's plan
+    alone they never do. Unlock starts always hold a working key."""
+    from llmhrl.runner.pretrain import sub_env
+
+    def off_plan(explore, name, n=40):
+        sub = sub_env(make_cfg("skills=learned", f"skills.pretrain.explore={explore}"), name)
+        sub.tasks = ("key_corridor_v1",)
+        count = 0
+        for i in range(n):
+            sub.reset(seed=i) if i == 0 else sub.reset()
+            env = sub.env
+            if name == "unlock":
+                assert not getattr(env.carrying, "defective", True)
+            avoided = set(env.avoided_colors())
+            opened = any(d.is_open and d.color in avoided for d in env.doors.values())
+            count += opened or getattr(env.carrying, "defective", False)
+        return count
+
+    assert off_plan(0.0, "goto") == 0
+    assert off_plan(0.5, "goto") >= 4
+    off_plan(0.5, "unlock", n=10)

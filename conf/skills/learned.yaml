@@ -10,13 +10,15 @@ sample: true         # sample primitive actions from the policy (argmax can loop
 pretrain:
   types: [goto, pick, open_door, unlock, open_box]
   out: runs/skills/minigrid   # <out>/<type>/: metrics.jsonl, checkpoint.pt, <type>.npz, <type>.json
-  env_steps: 500000   # primitive steps per skill type
-  steps: {open_box: 1000000}   # per-type budgets that replace env_steps (OpenBox learned slowest)
+  env_steps: 1000000  # primitive steps per skill type
+  steps: {open_box: 1500000}   # per-type budgets that replace env_steps (OpenBox learned slowest)
   init_from: goto     # later types start their observation trunk from this type's (shared navigation);
                       # a mapping {default: T, <type>: T2, ...} picks one per type
   eval_episodes: 500  # fresh sub-task episodes for the success rate written beside the weights
   shaping: 0.05       # potential-based shaping per step of planner distance to the target
   step_cost: 0.0      # reward per step (the shaping already prefers short paths)
+  explore: 0.4        # chance that a sub-task of a start's prefix is a random skill instead of the
+                      # oracle's (states an exploring high level reaches: defective keys, wrong rooms)
   learner:            # PPO (the high-level learner's code) on sub-task episodes
     lr: 0.0005
     num_envs: 16
@@ -35,7 +37,7 @@ pretrain:
     types: [collect_wood, place_table, make_wood_pickaxe, collect_stone, make_stone_pickaxe]
     out: runs/skills/crafter
     env_steps: 150000
-    steps: {place_table: 20000}   # a one-action skill
+    steps: {place_table: 20000, collect_stone: 300000, make_stone_pickaxe: 300000}   # place table: one action
     reuse: 4          # episodes started from each played-to-the-skill world (a copy each)
     death_penalty: 1.0   # reward on dying (without it, collect stone and make stone pickaxe walked into lava)
     init_from: {default: collect_wood, make_stone_pickaxe: make_wood_pickaxe}   # both walk to a table

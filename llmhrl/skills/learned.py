@@ -310,7 +310,9 @@ class SubtaskEnv(SubtaskEpisodes):
     ``reset`` draws a task layout, advances it along the oracle's plan for a random number of
     sub-tasks (so that keys are held, doors open, rooms reachable, as the high level will meet
     them) and a few random moves, then draws a target the skill can reach (any type and color
-    of its objects). The reward is the manual one: 1 on completion, minus a small cost per
+    of its objects). With probability ``explore`` each sub-task of that prefix is instead a
+    random skill of the library (run by the planner), as an exploring high level calls them:
+    defective keys picked up and dropped, the wrong rooms opened. The reward is the manual one: 1 on completion, minus a small cost per
     step, plus potential-based shaping on the planner's distance to the target (a training
     signal only: the policy never sees the distance). An episode ends on completion, on a
     failure test, or after ``budget`` steps.
@@ -321,8 +323,9 @@ class SubtaskEnv(SubtaskEpisodes):
     """
 
     def __init__(self, stype: SkillType, make_env: Callable, planner: SkillLibrary, budget: int = 64,
-                 shaping: float = 0.05, step_cost: float = 0.0, tasks: tuple[str, ...] | None = None):
-        self.stype, self.planner, self.budget = stype, planner, budget
+                 shaping: float = 0.05, step_cost: float = 0.0, tasks: tuple[str, ...] | None = None,
+                 explore: float = 0.0):
+        self.stype, self.planner, self.budget, self.explore = stype, planner, budget, explore
         self.shaping, self.step_cost = shaping, step_cost
         self.tasks = tuple(tasks or stype.tasks)
         self.envs = {t: make_env(t) for t in self.tasks}
@@ -355,19 +358,30 @@ class SubtaskEnv(SubtaskEpisodes):
         env.max_steps = 10**9  # the sub-task episode has its own budget
         # The oracle's plan for a random number of sub-tasks; the unlock skill needs the key
         # in hand, so its episodes follow the plan until a key of a locked door is carried.
-        n = int(self.rng.integers(0, 4))
-        for i in range(8):
-            holding = env.carrying is not None and env.carrying.type == "key" and find(
-                env, "door", env.carrying.color, lambda d: d.is_locked)
-            if (t.name == "unlock" and holding) or (t.name != "unlock" and i >= n):
+        # With ``explore``, random skills are interleaved (they do not count towards n).
+        n, done_subtasks = int(self.rng.integers(0, 4)), 0
+        def holding():  # a working key of a locked door (not a defective one an explored pick took)
+            c = env.carrying
+            return (c is not None and c.type == "key" and not getattr(c, "defective", False)
+                    and bool(find(env, "door", c.color, lambda d: d.is_locked)))
+
+        for _ in range(16):
+            if (t.name == "unlock" and holding()) or (t.name != "unlock" and done_subtasks >= n):
                 break
-            sub = env.oracle_subtask()
+            explore = self.explore > 0 and self.rng.random() < self.explore
+            sub = (self.planner.descriptions[int(self.rng.integers(len(self.planner)))] if explore
+                   else env.oracle_subtask())
             goal_obj, env.goal_obj = env.goal_obj, None  # reaching the goal must not end the task
             ok = self._run_planner(env, sub)
             env.goal_obj = goal_obj
+            if explore:
+                continue
             if not ok:
                 break
+            done_subtasks += 1
         env.goal_obj = None
+        if t.name == "unlock" and not holding():
+            return False
         if t.name == "pick" and env.carrying is not None and not self._run_planner(env, "drop"):
             return False
         for _ in range(int(self.rng.integers(0, 9))):  # a few random moves: varied poses

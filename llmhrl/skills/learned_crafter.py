@@ -1,8 +1,10 @@
 """Learned Crafter skills: the pickaxe chain's five skills as frozen PPO policies.
 
 ``collect wood``, ``place table``, ``make wood pickaxe``, ``collect stone`` and ``make stone
-pickaxe``, one policy each, seeing what the high-level policy sees without the goal: the 9x9
-local semantic map (material; creature or the player's facing) and the inventory counts. A
+pickaxe``, one policy each, seeing the 15x15 local semantic map around the player (material;
+creature or the player's facing) and the inventory counts: the high-level policy's
+observation without the goal, on a wider map (with the high level's 9x9 one, collect stone
+wandered after stone out of view: 0.83 success, 30 steps where the planner takes 8). A
 policy acts with the four moves and the one action its skill needs (``do``, ``place_table``,
 ``make_*``). What is not learned is what the planner skills also check, and is taken from
 them: the precondition (materials, a pickaxe, a table in the world, a target some path
@@ -61,15 +63,17 @@ CRAFTER_SKILL_TYPES: dict[str, CrafterSkillType] = {
 }
 
 
+SKILL_VIEW = 15  # the skills' local map: wider than the high level's 9x9, since stone is often farther
+
+
 def crafter_obs(env) -> dict[str, np.ndarray]:
-    obs = env.observe()
-    return {"map": obs["map"].astype(np.int64), "inventory": obs["inventory"].astype(np.int64)}
+    return {"map": env.local_map(SKILL_VIEW).astype(np.int64), "inventory": env.inventory_counts().astype(np.int64)}
 
 
 def crafter_obs_spec(env) -> dict:
     spaces = env.observation_space.spaces
     high = spaces["map"].high.reshape(-1, 2).max(0)
-    return {"map": (spaces["map"].shape, tuple(int(h) + 1 for h in high)),
+    return {"map": ((SKILL_VIEW, SKILL_VIEW, 2), tuple(int(h) + 1 for h in high)),
             "inventory": (spaces["inventory"].shape, int(spaces["inventory"].high.max()) + 1)}
 
 
@@ -112,7 +116,10 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
 
     ``reset`` draws a MakeStonePickaxe world and follows the oracle's plan with the planner
     skills until the oracle's next sub-task is this skill (for collect wood: at a random one
-    of its calls), then makes a few random moves. Reaching that point costs a world and
+    of its calls), then makes a few random moves. With probability ``explore`` a sub-task of
+    that prefix is instead a random other skill of the library (eat, drink, place stone...), as
+    an exploring high level calls them: later in the day, with less health, farther from the
+    trees and tables the oracle's plan stays near. Reaching that point costs a world and
     several planner skills, so each one starts ``reuse`` episodes (a copy each time, with
     its own random moves): the short skills (place table: one step) would otherwise spend
     nearly all their time generating worlds. Reward: 1 when the achievement counter goes
@@ -124,8 +131,9 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
 
     def __init__(self, stype: CrafterSkillType, make_env: Callable, planner: SkillLibrary, budget: int = 120,
                  shaping: float = 0.02, step_cost: float = 0.0, task: str = "make_stone_pickaxe",
-                 reuse: int = 4, death_penalty: float = 1.0):
+                 reuse: int = 4, death_penalty: float = 1.0, explore: float = 0.0):
         self.stype, self.planner, self.budget, self.reuse = stype, planner, budget, reuse
+        self.explore = explore
         self.death_penalty = death_penalty
         self._snapshot, self._uses = None, 0
         self.shaping, self.step_cost = shaping, step_cost
@@ -175,20 +183,23 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
         self.task_env.reset(seed=int(self.rng.integers(2**31 - 1)))
         want = self.stype.description
         skip = int(self.rng.integers(0, 3)) if want == "collect wood" else 0
-        for _ in range(12):
-            sub = env.oracle_subtask()
+        others = [d for d in self.planner.descriptions if d != want]
+        for _ in range(24):
+            explore = self.explore > 0 and self.rng.random() < self.explore
+            sub = others[int(self.rng.integers(len(others)))] if explore else env.oracle_subtask()
             if sub == want:
                 if skip == 0:
                     break
                 skip -= 1
             skill = self.planner[self.planner.index[sub]]
             skill.begin(env)
+            out = None
             for _k in range(skill.budget):
                 out = skill.act(env)
                 if isinstance(out, SkillStatus):
                     break
                 env.step(out)
-            if out is not SkillStatus.SUCCESS or env.player.health <= 0:
+            if env.player.health <= 0 or (out is not SkillStatus.SUCCESS and not explore):
                 return False
         else:
             return False

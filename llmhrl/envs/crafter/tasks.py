@@ -102,11 +102,19 @@ class CrafterTaskEnv(FixedGoal, gym.Env):
 
     # -- observation -------------------------------------------------------------------
     def observe(self) -> dict[str, np.ndarray]:
+        return {"map": self.local_map(VIEW), "inventory": self.inventory_counts(), "goal_tokens": self._goal_tokens}
+
+    def inventory_counts(self) -> np.ndarray:
+        return np.fromiter((min(9, max(0, self.inventory[k])) for k in ITEMS), np.uint8, len(ITEMS))
+
+    def local_map(self, size: int) -> np.ndarray:
+        """The ``size`` x ``size`` semantic map around the player: material id; creature id
+        or the player's facing (0 outside the world)."""
         world, player = self.world, self.player
-        r = VIEW // 2
+        r = size // 2
         x, y = int(player.pos[0]), int(player.pos[1])
         w, h = world.area
-        view = np.zeros((VIEW, VIEW, 2), dtype=np.uint8)
+        view = np.zeros((size, size, 2), dtype=np.uint8)
         x0, x1, y0, y1 = max(0, x - r), min(w, x + r + 1), max(0, y - r), min(h, y + r + 1)
         ox, oy = x0 - (x - r), y0 - (y - r)
         # crafter's material ids are those of MATERIALS (None first, then constants.materials)
@@ -116,8 +124,7 @@ class CrafterTaskEnv(FixedGoal, gym.Env):
             obj = world._objects[ids[i, j]]
             code = FACING_ID[tuple(obj.facing)] if obj is player else OBJECT_ID.get(type(obj), 0)
             view[ox + i, oy + j, 1] = code
-        inv = np.fromiter((min(9, max(0, self.inventory[k])) for k in ITEMS), np.uint8, len(ITEMS))
-        return {"map": view, "inventory": inv, "goal_tokens": self._goal_tokens}
+        return view
 
     # -- gymnasium API -----------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options=None):
