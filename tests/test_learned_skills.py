@@ -336,3 +336,22 @@ def test_explored_prefixes_reach_states_off_the_oracles_plan():
     assert off_plan(0.0, "goto") == 0
     assert off_plan(0.5, "goto") >= 4
     off_plan(0.5, "unlock", n=10)
+
+
+def test_crafter_starts_with_zombies_and_the_damage_penalty():
+    """skills.pretrain.crafter.zombies puts zombies near the player at a start; each health
+    point lost costs damage_penalty on top of the manual reward."""
+    from llmhrl.runner.pretrain import sub_env
+
+    cfg = make_cfg(*CRAFTER_TINY, "skills.pretrain.crafter.zombies=1.0",
+                   "skills.pretrain.crafter.damage_penalty=0.5", "skills.pretrain.shaping=0.0",
+                   "skills.pretrain.crafter.shaping=0.0")
+    sub = sub_env(cfg, "collect_stone")
+    sub.reset(seed=0)
+    env = sub.env
+    zombies = [o for o in env.world._objects
+               if o is not None and type(o).__name__ == "Zombie" and max(abs(o.pos - env.player.pos)) <= 5]
+    assert zombies, "a start with zombies=1.0 must have a zombie within 5 cells"
+    env.player.health -= 2  # two points lost before the next step
+    _, reward, *_ = sub.step(0)
+    assert reward <= -1.0 + 1e-6  # 2 x 0.5, plus whatever the zombie did in that step

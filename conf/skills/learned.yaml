@@ -40,6 +40,8 @@ pretrain:
     steps: {place_table: 20000, collect_stone: 300000, make_stone_pickaxe: 300000}   # place table: one action
     reuse: 4          # episodes started from each played-to-the-skill world (a copy each)
     death_penalty: 1.0   # reward on dying (without it, collect stone and make stone pickaxe walked into lava)
+    zombies: 0.5      # chance that a start gets one or two zombies nearby (what long high-level episodes meet)
+    damage_penalty: 0.1  # reward per health point lost
     init_from: {default: collect_wood, make_stone_pickaxe: make_wood_pickaxe}   # both walk to a table
     shaping: 0.02     # per step of distance to the nearest target material (tree, stone, table)
     eval_episodes: 200

@@ -69,7 +69,8 @@ def sub_env(cfg: DictConfig, name: str):
         return CrafterSubtaskEnv(CRAFTER_SKILL_TYPES[name], lambda t: make_task(t, **game),
                                  crafter_skills(int(cfg.env.skill_budget)), budget=int(cfg.env.skill_budget),
                                  shaping=float(p.shaping), step_cost=float(p.step_cost), reuse=int(p.reuse),
-                                 death_penalty=float(p.death_penalty), explore=float(p.explore))
+                                 death_penalty=float(p.death_penalty), explore=float(p.explore),
+                                 zombies=float(p.zombies), damage_penalty=float(p.damage_penalty))
     from llmhrl.skills.minigrid import minigrid_skills
 
     return SubtaskEnv(SKILL_TYPES[name], make_task, minigrid_skills(budget=int(cfg.env.skill_budget)),

@@ -21,6 +21,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from crafter import objects as crafter_objects
 
 from llmhrl.skills.base import Skill, SkillLibrary, SkillStatus
 from llmhrl.skills.crafter import ACTIONS, CrafterSkill, _grid, crafter_skills
@@ -119,7 +120,11 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
     of its calls), then makes a few random moves. With probability ``explore`` a sub-task of
     that prefix is instead a random other skill of the library (eat, drink, place stone...), as
     an exploring high level calls them: later in the day, with less health, farther from the
-    trees and tables the oracle's plan stays near. Reaching that point costs a world and
+    trees and tables the oracle's plan stays near. With probability ``zombies`` one or two
+    zombies are put on the grass nearby, and each health point lost costs ``damage_penalty``:
+    without them the skills met zombies so rarely in pretraining that, under a high level,
+    they kept walking into walls while zombies killed them (34 deaths in 60 episodes of a
+    30%-oracle high level, against 2 with the planner skills). Reaching that point costs a world and
     several planner skills, so each one starts ``reuse`` episodes (a copy each time, with
     its own random moves): the short skills (place table: one step) would otherwise spend
     nearly all their time generating worlds. Reward: 1 when the achievement counter goes
@@ -131,9 +136,11 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
 
     def __init__(self, stype: CrafterSkillType, make_env: Callable, planner: SkillLibrary, budget: int = 120,
                  shaping: float = 0.02, step_cost: float = 0.0, task: str = "make_stone_pickaxe",
-                 reuse: int = 4, death_penalty: float = 1.0, explore: float = 0.0):
+                 reuse: int = 4, death_penalty: float = 1.0, explore: float = 0.0, zombies: float = 0.0,
+                 damage_penalty: float = 0.0):
         self.stype, self.planner, self.budget, self.reuse = stype, planner, budget, reuse
-        self.explore = explore
+        self.explore, self.zombies, self.damage_penalty = explore, zombies, damage_penalty
+        self._health = 0
         self.death_penalty = death_penalty
         self._snapshot, self._uses = None, 0
         self.shaping, self.step_cost = shaping, step_cost
@@ -172,9 +179,21 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
         env = self.env
         for _ in range(int(self.rng.integers(0, 6))):
             env.step(int(MOVE_ACTIONS[self.rng.integers(4)]))
+        if self.zombies > 0 and self.rng.random() < self.zombies:
+            self._add_zombies(int(self.rng.integers(1, 3)))
         spec = self._spec
         spec.begin(env)
+        self._health = env.player.health
         return not spec.missing(env) and not spec.done(env) and env.player.health > 0
+
+    def _add_zombies(self, n: int) -> None:
+        """Zombies on free grass 2-5 cells from the player: the high level's long episodes
+        meet them often (at night above all), the oracle-plan starts hardly ever."""
+        world, (px, py) = self.env.world, self.env.player.pos
+        cells = [(x, y) for x in range(px - 5, px + 6) for y in range(py - 5, py + 6)
+                 if 2 <= max(abs(x - px), abs(y - py)) and world[(x, y)] == ("grass", None)]
+        for i in self.rng.permutation(len(cells))[:n]:
+            world.add(crafter_objects.Zombie(world, cells[i], self.env.player))
 
     def _play_to_skill(self) -> bool:
         """A fresh world played along the oracle's plan up to a call of this skill."""
@@ -214,7 +233,9 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
         env.step(int(self.stype.actions[int(action)]))
         success = self._spec.done(env)
         dead = env.player.health <= 0
-        reward = self._reward(success, success or dead) - (self.death_penalty if dead else 0.0)
+        lost, self._health = max(0, self._health - env.player.health), env.player.health
+        reward = (self._reward(success, success or dead) - (self.death_penalty if dead else 0.0)
+                  - self.damage_penalty * lost)
         terminated = success or dead
         truncated = not terminated and self.decisions >= self.budget
         return crafter_obs(env), reward, terminated, truncated, {"duration": 1, "success": success}
