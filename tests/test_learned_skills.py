@@ -98,7 +98,7 @@ def test_shipped_skill_succeeds_on_fresh_episodes(name):
 
 # -- the skill interface contract ----------------------------------------------------------
 def _libraries():
-    return {"planner": minigrid_skills(), "learned": learned_minigrid_skills()}
+    return {"planner": minigrid_skills(), "learned": learned_minigrid_skills(sample=True)}  # as skills=learned runs
 
 
 def test_learned_library_replaces_the_planner_one_by_one():
