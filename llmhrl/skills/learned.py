@@ -312,8 +312,8 @@ class SubtaskEnv(SubtaskEpisodes):
     them) and a few random moves, then draws a target the skill can reach (any type and color
     of its objects). With probability ``explore`` each sub-task of that prefix is instead a
     random skill of the library (run by the planner), as an exploring high level calls them:
-    defective keys picked up and dropped, the wrong rooms opened. The reward is the manual one: 1 on completion, minus a small cost per
-    step, plus potential-based shaping on the planner's distance to the target (a training
+    defective keys picked up and dropped, the wrong rooms opened. The reward is the manual
+    one: 1 on completion, minus a small cost per step, plus potential-based shaping on the planner's distance to the target (a training
     signal only: the policy never sees the distance). An episode ends on completion, on a
     failure test, or after ``budget`` steps.
 
