@@ -33,7 +33,7 @@ from llmhrl.learners.ppo import PPOConfig, PPOLearner
 from llmhrl.learners.rollout import Collector
 from llmhrl.runner import build
 from llmhrl.runner.train import restore, save_checkpoint, trim_metrics
-from llmhrl.skills.base import SkillStatus
+from llmhrl.skills.base import SkillStatus, run_skill
 from llmhrl.skills.learned import SKILL_TYPES, FrozenPolicy, SubtaskEnv, obs_spec, skill_types
 
 EVAL_SEED_BASE = 7_000_000  # evaluation episodes never start where training episodes did
@@ -211,20 +211,6 @@ def save_atomic_json(obj: dict, path: Path) -> None:
     tmp = path.with_suffix(".tmp")
     tmp.write_text(json.dumps(obj, indent=2))
     tmp.replace(path)
-
-
-def run_skill(skill, env) -> tuple[SkillStatus, int]:
-    """Run a skill to its end as the option env does: (status, primitive steps)."""
-    skill.begin(env)
-    k = 0
-    while True:
-        out = skill.act(env)
-        if isinstance(out, SkillStatus):
-            return out, k
-        if k >= skill.budget:
-            return SkillStatus.BUDGET, k
-        env.step(out)
-        k += 1
 
 
 def evaluate_type(cfg: DictConfig, name: str, policy: FrozenPolicy, episodes: int, seed: int = 0) -> dict:

@@ -62,3 +62,18 @@ class SkillLibrary:
 
     def __getitem__(self, i: int) -> Skill:
         return self.skills[i]
+
+
+def run_skill(skill: Skill, env: Any) -> tuple[SkillStatus, int]:
+    """Run ``skill`` to its end on a bare env, as the option env does (ask for an action, then
+    check the budget): its status and the primitive steps it took."""
+    skill.begin(env)
+    k = 0
+    while True:
+        out = skill.act(env)
+        if isinstance(out, SkillStatus):
+            return out, k
+        if k >= skill.budget:
+            return SkillStatus.BUDGET, k
+        env.step(out)
+        k += 1

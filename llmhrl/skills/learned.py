@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 from minigrid.core.constants import COLOR_NAMES, OBJECT_TO_IDX
 
-from llmhrl.skills.base import Skill, SkillLibrary, SkillStatus
+from llmhrl.skills.base import Skill, SkillLibrary, SkillStatus, run_skill
 from llmhrl.skills.minigrid import (FORWARD, LEFT, RIGHT, GoToObject, OpenBox, OpenDoor, PickupObject,
                                     PlannerSkill, UnlockDoor, find, minigrid_skills, plan_to_face)
 
@@ -313,8 +313,9 @@ class SubtaskEnv(SubtaskEpisodes):
     of its objects). With probability ``explore`` each sub-task of that prefix is instead a
     random skill of the library (run by the planner), as an exploring high level calls them:
     defective keys picked up and dropped, the wrong rooms opened. The reward is the manual
-    one: 1 on completion, minus a small cost per step, plus potential-based shaping on the planner's distance to the target (a training
-    signal only: the policy never sees the distance). An episode ends on completion, on a
+    one: 1 on completion, minus a small cost per step, plus potential-based shaping on the
+    planner's distance to the target (a training signal only: the policy never sees the
+    distance). An episode ends on completion, on a
     failure test, or after ``budget`` steps.
 
     ``make_env(task)`` builds a task env; ``planner`` is the planner skill library that runs
@@ -341,14 +342,7 @@ class SubtaskEnv(SubtaskEpisodes):
 
     # -- episode start ---------------------------------------------------------------------
     def _run_planner(self, env, description: str) -> bool:
-        skill = self.planner[self.planner.index[description]]
-        skill.begin(env)
-        for _ in range(skill.budget):
-            out = skill.act(env)
-            if isinstance(out, SkillStatus):
-                return out is SkillStatus.SUCCESS
-            env.step(out)
-        return False
+        return run_skill(self.planner[self.planner.index[description]], env)[0] is SkillStatus.SUCCESS
 
     def _try_start(self) -> bool:
         t = self.stype

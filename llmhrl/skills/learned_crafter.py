@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 from crafter import objects as crafter_objects
 
-from llmhrl.skills.base import Skill, SkillLibrary, SkillStatus
+from llmhrl.skills.base import Skill, SkillLibrary, SkillStatus, run_skill
 from llmhrl.skills.crafter import ACTIONS, CrafterSkill, _grid, crafter_skills
 from llmhrl.skills.learned import FrozenPolicy, SubtaskEpisodes, choose, load_policies
 
@@ -68,7 +68,8 @@ SKILL_VIEW = 15  # the skills' local map: wider than the high level's 9x9, since
 
 
 def crafter_obs(env) -> dict[str, np.ndarray]:
-    return {"map": env.local_map(SKILL_VIEW).astype(np.int64), "inventory": env.inventory_counts().astype(np.int64)}
+    return {"map": env.local_map(SKILL_VIEW).astype(np.int64),
+            "inventory": env.inventory_counts().astype(np.int64)}
 
 
 def crafter_obs_spec(env) -> dict:
@@ -147,7 +148,6 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
         self.task_env = make_env(task)
         self.rng = np.random.default_rng(0)
         self.env_steps, self.decisions = 0, 0
-        self.color = self.obj = None
         self._phi = 0.0
         self._spec = planner[planner.index[stype.description]]
 
@@ -210,15 +210,8 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
                 if skip == 0:
                     break
                 skip -= 1
-            skill = self.planner[self.planner.index[sub]]
-            skill.begin(env)
-            out = None
-            for _k in range(skill.budget):
-                out = skill.act(env)
-                if isinstance(out, SkillStatus):
-                    break
-                env.step(out)
-            if env.player.health <= 0 or (out is not SkillStatus.SUCCESS and not explore):
+            status, _ = run_skill(self.planner[self.planner.index[sub]], env)
+            if env.player.health <= 0 or (status is not SkillStatus.SUCCESS and not explore):
                 return False
         else:
             return False
