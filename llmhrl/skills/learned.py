@@ -330,6 +330,8 @@ class SubtaskEnv(SubtaskEpisodes):
         self.shaping, self.step_cost = shaping, step_cost
         self.tasks = tuple(tasks or stype.tasks)
         self.envs = {t: make_env(t) for t in self.tasks}
+        for e in self.envs.values():  # the policy sees skill_obs: no step needs the task's own observation
+            e.unwrapped.defer_obs = True
         self.rng = np.random.default_rng(0)
         self.env_steps, self.decisions = 0, 0
         self.env = None

@@ -146,6 +146,7 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
         self._snapshot, self._uses = None, 0
         self.shaping, self.step_cost = shaping, step_cost
         self.task_env = make_env(task)
+        self.task_env.unwrapped.defer_obs = True  # the policy sees crafter_obs, not the task's observation
         self.rng = np.random.default_rng(0)
         self.env_steps, self.decisions = 0, 0
         self._phi = 0.0
