@@ -12,8 +12,8 @@ from tests.conftest import TINY, make_cfg
 
 from llmhrl.envs import make_task
 from llmhrl.runner import build
-from llmhrl.runner.pretrain import _learner, evaluate_type, export, pretrain, run_skill
-from llmhrl.skills.base import SkillStatus
+from llmhrl.runner.pretrain import _learner, evaluate_type, export, pretrain
+from llmhrl.skills.base import SkillStatus, run_skill
 from llmhrl.skills.learned import (HALF, SKILL_TYPES, FrozenPolicy, learned_minigrid_skills,
                                    load_policies, skill_obs, skill_view, weights_dir)
 from llmhrl.skills.minigrid import PICKUP, TOGGLE, minigrid_skills
@@ -346,12 +346,17 @@ def test_crafter_starts_with_zombies_and_the_damage_penalty():
     cfg = make_cfg(*CRAFTER_TINY, "skills.pretrain.crafter.zombies=1.0",
                    "skills.pretrain.crafter.damage_penalty=0.5", "skills.pretrain.shaping=0.0",
                    "skills.pretrain.crafter.shaping=0.0")
+    def near(sub):  # zombies within 5 cells of the player
+        env = sub.env
+        return sum(1 for o in env.world._objects
+                   if o is not None and type(o).__name__ == "Zombie" and max(abs(o.pos - env.player.pos)) <= 5)
+
     sub = sub_env(cfg, "collect_stone")
     sub.reset(seed=0)
+    plain = sub_env(make_cfg(*CRAFTER_TINY, "skills.pretrain.crafter.zombies=0.0"), "collect_stone")
+    plain.reset(seed=0)  # the same world and moves, without the placed zombies
+    assert near(sub) >= near(plain) + 1
     env = sub.env
-    zombies = [o for o in env.world._objects
-               if o is not None and type(o).__name__ == "Zombie" and max(abs(o.pos - env.player.pos)) <= 5]
-    assert zombies, "a start with zombies=1.0 must have a zombie within 5 cells"
     env.player.health -= 2  # two points lost before the next step
     _, reward, *_ = sub.step(0)
     assert reward <= -1.0 + 1e-6  # 2 x 0.5, plus whatever the zombie did in that step
