@@ -5,6 +5,8 @@
 name: learned
 weights: null        # directory of <type>.npz/.json; null: the weights shipped in llmhrl/skills/weights/<env>
 sample: true         # sample primitive actions from the policy (argmax can loop forever)
+escape: 1            # from this many returns to a pose (Crafter: an observation) within one call on,
+                     # sample at temperature 1 + returns there (a memoryless policy's cycles); null: off
 
 # llmhrl skills pretrain env=minigrid [skills.pretrain.types=[goto]] [skills.pretrain.out=DIR]
 pretrain:

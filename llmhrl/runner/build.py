@@ -30,7 +30,7 @@ def skill_library(cfg: DictConfig):
         make = learned_minigrid_skills if cfg.env.name == "minigrid" else learned_crafter_skills
         try:
             return make(cfg.skills.weights, budget=cfg.env.skill_budget, sample=cfg.skills.sample,
-                        seed=int(cfg.seed))
+                        seed=int(cfg.seed), escape=cfg.skills.get("escape", 1))
         except FileNotFoundError as e:
             raise ConfigError(str(e)) from None
     if kind != "planner":

@@ -223,7 +223,8 @@ def evaluate_type(cfg: DictConfig, name: str, policy: FrozenPolicy, episodes: in
         for kind in ("learned", "planner"):
             env = copy.deepcopy(sub.env)
             skill = (sub.learned_skill(policy, int(cfg.env.skill_budget), bool(cfg.skills.sample),
-                                       seed * 100_000 + ep) if kind == "learned" else sub.planner_skill())
+                                       seed * 100_000 + ep, cfg.skills.get("escape", 1))
+                     if kind == "learned" else sub.planner_skill())
             status, k = run_skill(skill, env)
             res[kind].append((status is SkillStatus.SUCCESS, k))
     out = {}

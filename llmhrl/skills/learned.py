@@ -215,12 +215,44 @@ def load_policies(directory: Path | str | None = None, env: str = "minigrid",
     return {t: FrozenPolicy.load(directory / f"{t}.npz") for t in types}
 
 
-def choose(logits: np.ndarray, rng: np.random.Generator | None) -> int:
-    """An action index: sampled from softmax(logits) with ``rng``, or the argmax without."""
+def choose(logits: np.ndarray, rng: np.random.Generator | None, temperature: float = 1.0) -> int:
+    """An action index: sampled from softmax(logits / temperature) with ``rng``, or the argmax
+    without."""
     if rng is None:
         return int(np.argmax(logits))
-    p = np.exp(logits - logits.max())
+    z = logits / temperature
+    p = np.exp(z - z.max())
     return int(rng.choice(len(p), p=p / p.sum()))
+
+
+class LoopEscape:
+    """A frozen policy sees no history, so where it is wrong it can walk the same short cycle
+    until its budget runs out (on KeyCorridor v1, 4-5% of the pick-key and go-to-ball calls of
+    an exploring high level did). A learned skill therefore counts the poses it stood in during
+    the current call; from the ``after``-th return to a pose on, it samples at temperature
+    ``1 + returns`` there, which breaks the cycle. Shortest paths never return to a pose, so a
+    policy that is right is not changed. ``after=None`` turns it off."""
+
+    def __init__(self, after: int | None = 1):
+        self.after = after
+        self.visits: dict = {}
+
+    def reset(self) -> None:
+        self.visits = {}
+
+    def temperature(self, pose) -> float:
+        if self.after is None:
+            return 1.0
+        n = self.visits.get(pose, 0)
+        self.visits[pose] = n + 1
+        return 1.0 + n if n >= self.after else 1.0
+
+    def act(self, logits: np.ndarray, pose, rng: np.random.Generator, sample: bool) -> int:
+        """The action index for ``logits`` at ``pose``: as :func:`choose` (sampled or argmax)
+        until the pose has been returned to ``after`` times, then sampled at a higher
+        temperature (with ``rng`` also when the skill acts by argmax)."""
+        t = self.temperature(pose)
+        return choose(logits, rng if sample or t > 1.0 else None, t)
 
 
 class LearnedSkill(Skill):
@@ -228,15 +260,18 @@ class LearnedSkill(Skill):
     whether it applies (precondition and a target some path reaches), when it is done and
     when it is stuck; the policy does all the acting."""
 
-    def __init__(self, spec: PlannerSkill, policy: FrozenPolicy, sample: bool = False, seed: int = 0):
+    def __init__(self, spec: PlannerSkill, policy: FrozenPolicy, sample: bool = False, seed: int = 0,
+                 escape: int | None = 1):
         super().__init__(spec.description, spec.budget)
         self.spec, self.policy, self.sample = spec, policy, sample
         self.actions = _TYPE_OF[type(spec)].actions
         self.rng = np.random.default_rng(seed)
+        self.escape = LoopEscape(escape)
         self._last = None
 
     def begin(self, env) -> None:
         self.spec.begin(env)
+        self.escape.reset()
         self._last = None
 
     def act(self, env) -> int | SkillStatus:
@@ -248,18 +283,19 @@ class LearnedSkill(Skill):
         if spec.stuck(env, self._last):
             return SkillStatus.FAILURE
         logits = self.policy.logits(skill_obs(env, spec))
-        self._last = self.actions[choose(logits, self.rng if self.sample else None)]
+        pose = (int(env.agent_pos[0]), int(env.agent_pos[1]), int(env.agent_dir))
+        self._last = self.actions[self.escape.act(logits, pose, self.rng, self.sample)]
         return self._last
 
 
 def learned_minigrid_skills(directory: Path | str | None = None, colors=COLOR_NAMES, budget: int = 64,
-                            sample: bool = False, seed: int = 0) -> SkillLibrary:
+                            sample: bool = False, seed: int = 0, escape: int | None = 1) -> SkillLibrary:
     """The MiniGrid library of :func:`~llmhrl.skills.minigrid.minigrid_skills`, in the same order
     and with the same descriptions, with each skill's acting learned (Drop stays a two-step
     controller)."""
     pol = load_policies(directory)
     planner = minigrid_skills(colors, budget)
-    skills = [LearnedSkill(s, pol[_TYPE_OF[type(s)].name], sample, seed) if type(s) in _TYPE_OF else s
+    skills = [LearnedSkill(s, pol[_TYPE_OF[type(s)].name], sample, seed, escape) if type(s) in _TYPE_OF else s
               for s in planner.skills]
     return SkillLibrary(skills, noop_action=planner.noop_action)
 
@@ -400,8 +436,10 @@ class SubtaskEnv(SubtaskEpisodes):
     def description(self) -> str:
         return self.skill.description
 
-    def learned_skill(self, policy: FrozenPolicy, budget: int, sample: bool, seed: int) -> Skill:
-        return LearnedSkill(self.stype.make(self.skill.color, self.skill.obj_type, budget), policy, sample, seed)
+    def learned_skill(self, policy: FrozenPolicy, budget: int, sample: bool, seed: int,
+                      escape: int | None = 1) -> Skill:
+        return LearnedSkill(self.stype.make(self.skill.color, self.skill.obj_type, budget), policy, sample, seed,
+                            escape)
 
     def planner_skill(self) -> Skill:
         return self.planner[self.planner.index[self.description()]]

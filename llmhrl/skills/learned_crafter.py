@@ -25,7 +25,7 @@ from crafter import objects as crafter_objects
 
 from llmhrl.skills.base import Skill, SkillLibrary, SkillStatus, run_skill
 from llmhrl.skills.crafter import ACTIONS, CrafterSkill, _grid, crafter_skills
-from llmhrl.skills.learned import FrozenPolicy, SubtaskEpisodes, choose, load_policies
+from llmhrl.skills.learned import FrozenPolicy, LoopEscape, SubtaskEpisodes, load_policies
 
 MOVE_ACTIONS = (ACTIONS["move_left"], ACTIONS["move_right"], ACTIONS["move_up"], ACTIONS["move_down"])
 
@@ -83,14 +83,16 @@ class LearnedCrafterSkill(Skill):
     """A frozen policy behind a planner skill's precondition and completion test."""
 
     def __init__(self, stype: CrafterSkillType, spec: CrafterSkill, policy: FrozenPolicy,
-                 sample: bool = True, seed: int = 0):
+                 sample: bool = True, seed: int = 0, escape: int | None = 1):
         super().__init__(spec.description, spec.budget)
         self.stype, self.spec, self.policy, self.sample = stype, spec, policy, sample
         self.rng = np.random.default_rng(seed)
+        self.escape = LoopEscape(escape)
         self._reachable = False
 
     def begin(self, env) -> None:
         self.spec.begin(env)  # records the achievement counter
+        self.escape.reset()
         self._reachable = self.spec.reachable(env)
 
     def act(self, env) -> int | SkillStatus:
@@ -98,17 +100,21 @@ class LearnedCrafterSkill(Skill):
             return SkillStatus.SUCCESS
         if self.spec.missing(env) or not self._reachable:
             return SkillStatus.FAILURE
-        return self.stype.actions[choose(self.policy.logits(crafter_obs(env)), self.rng if self.sample else None)]
+        obs = crafter_obs(env)
+        # the world moves on its own, so a return is to the same observation, not only the same pose
+        key = (obs["map"].tobytes(), obs["inventory"].tobytes())
+        return self.stype.actions[self.escape.act(self.policy.logits(obs), key, self.rng, self.sample)]
 
 
 def learned_crafter_skills(directory: Path | str | None = None, budget: int = 120, sample: bool = True,
-                           seed: int = 0) -> SkillLibrary:
+                           seed: int = 0, escape: int | None = 1) -> SkillLibrary:
     """The Crafter library of :func:`~llmhrl.skills.crafter.crafter_skills`, same order and
     descriptions, with the pickaxe chain's skills learned."""
     pol = load_policies(directory, env="crafter")
     planner = crafter_skills(budget)
     by_desc = {t.description: t for t in CRAFTER_SKILL_TYPES.values()}
-    skills = [LearnedCrafterSkill(by_desc[s.description], s, pol[by_desc[s.description].name], sample, seed)
+    skills = [LearnedCrafterSkill(by_desc[s.description], s, pol[by_desc[s.description].name], sample, seed,
+                                  escape)
               if s.description in by_desc else s for s in planner.skills]
     return SkillLibrary(skills, noop_action=planner.noop_action)
 
@@ -235,9 +241,10 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
         return crafter_obs(env), reward, terminated, truncated, {"duration": 1, "success": success}
 
     # -- for evaluation beside the planner ---------------------------------------------------
-    def learned_skill(self, policy: FrozenPolicy, budget: int, sample: bool, seed: int) -> Skill:
+    def learned_skill(self, policy: FrozenPolicy, budget: int, sample: bool, seed: int,
+                      escape: int | None = 1) -> Skill:
         spec = crafter_skills(budget)[self.planner.index[self.stype.description]]
-        return LearnedCrafterSkill(self.stype, spec, policy, sample, seed)
+        return LearnedCrafterSkill(self.stype, spec, policy, sample, seed, escape)
 
     def planner_skill(self) -> Skill:
         return crafter_skills(self._spec.budget)[self.planner.index[self.stype.description]]
