@@ -315,10 +315,12 @@ def skills_eval(
                                           "shipped weights) skills.sample=false skills.pretrain.types=[..]"),
     episodes: int = typer.Option(500, help="fresh seeded sub-task episodes per skill type"),
     seed: int = typer.Option(0, help="evaluation seed"),
+    write: bool = typer.Option(False, help="also write the measurements into the weights' .json files "
+                               "(after a change to how skills run; the weights stay as they are)"),
 ) -> None:
     """Each learned skill's success rate and mean length on fresh sub-task episodes, beside the
     planner skill's on the same episodes."""
-    from llmhrl.runner.pretrain import evaluate_type
+    from llmhrl.runner.pretrain import evaluate_type, record_eval
     from llmhrl.skills.learned import load_policies
 
     cfg, types = _skills_cfg(overrides)
@@ -333,6 +335,8 @@ def skills_eval(
         fmt = lambda v: "-" if v is None else f"{v:.1f}"  # noqa: E731
         typer.echo(f"| {t} | {r['learned_success']:.3f} | {fmt(r['learned_mean_length'])} | "
                    f"{r['planner_success']:.3f} | {fmt(r['planner_mean_length'])} |")
+        if write and policies[t].path is not None:
+            record_eval(cfg, policies[t].path.with_suffix(".json"), r, episodes, seed)
 
 
 robot_app = typer.Typer(help="Run a trained uArm policy on the real arm.", no_args_is_help=True)

@@ -14,9 +14,9 @@ from llmhrl.envs import make_task
 from llmhrl.runner import build
 from llmhrl.runner.pretrain import _learner, evaluate_type, export, pretrain
 from llmhrl.skills.base import SkillStatus, run_skill
-from llmhrl.skills.learned import (HALF, SKILL_TYPES, FrozenPolicy, learned_minigrid_skills,
-                                   load_policies, skill_obs, skill_view, weights_dir)
-from llmhrl.skills.minigrid import PICKUP, TOGGLE, minigrid_skills
+from llmhrl.skills.learned import (HALF, SKILL_TYPES, FrozenPolicy, LearnedSkill, LoopEscape,
+                                   learned_minigrid_skills, load_policies, skill_obs, skill_view, weights_dir)
+from llmhrl.skills.minigrid import PICKUP, TOGGLE, find, minigrid_skills
 
 PRETRAIN_TINY = ["skills=learned", "skills.pretrain.env_steps=1024", "skills.pretrain.learner.num_envs=4",
                  "skills.pretrain.learner.rollout_len=64", "skills.pretrain.learner.minibatch_size=128",
@@ -267,12 +267,23 @@ def test_crafter_tiny_pretraining(tmp_path):
 def test_cli_skills_eval_and_a_run_with_learned_skills(tmp_path):
     from tests.conftest import run_cli
 
-    r = run_cli("skills", "eval", "skills.pretrain.types=[goto,unlock]", "--episodes", "20")
+    weights = tmp_path / "weights"
+    weights.mkdir()
+    for f in weights_dir().iterdir():  # a copy, so that --write leaves the shipped ones alone
+        (weights / f.name).write_bytes(f.read_bytes())
+    shipped = json.loads((weights / "goto.json").read_text())
+    r = run_cli("skills", "eval", f"skills.weights={weights}", "skills.pretrain.types=[goto,unlock]",
+                "--episodes", "20", "--write")
     assert r.returncode == 0, r.stderr[-2000:]
     rows = [line.split("|") for line in r.stdout.splitlines() if line.startswith("| goto") or line.startswith("| unlock")]
     assert len(rows) == 2
     for row in rows:
         assert 0.7 <= float(row[2]) <= 1.0 and float(row[4]) == 1.0  # learned, planner success
+    written = json.loads((weights / "goto.json").read_text())
+    assert written["eval_episodes"] == 20 and written["learned_success"] == float(rows[0][2])
+    assert written["eval_settings"] == {"seed": 0, "sample": True, "escape": 1}
+    assert written["pretrain_wall_s"] == shipped["pretrain_wall_s"] and written["config"] == shipped["config"]
+    assert json.loads((weights / "pick.json").read_text()) == json.loads((weights_dir() / "pick.json").read_text())
     r = run_cli("train", *TINY, "skills=learned", "task=key_corridor_v0", "seed=1", f"hydra.run.dir={tmp_path}")
     assert r.returncode == 0, r.stderr[-2000:]
     ev = json.loads((tmp_path / "eval.json").read_text())
@@ -360,3 +371,69 @@ def test_crafter_starts_with_zombies_and_the_damage_penalty():
     env.player.health -= 2  # two points lost before the next step
     _, reward, *_ = sub.step(0)
     assert reward <= -1.0 + 1e-6  # 2 x 0.5, plus whatever the zombie did in that step
+
+
+# -- escaping a memoryless policy's cycles --------------------------------------------------
+def test_loop_escape_heats_only_returns():
+    esc = LoopEscape(1)
+    assert [esc.temperature(p) for p in ("a", "b", "a", "a", "c")] == [1.0, 1.0, 2.0, 3.0, 1.0]
+    esc.reset()
+    assert esc.temperature("a") == 1.0
+    off = LoopEscape(None)
+    assert [off.temperature("a") for _ in range(3)] == [1.0, 1.0, 1.0]
+
+
+class _Spinner:
+    """A policy that always turns left (a four-pose cycle in place), as a frozen policy does
+    where it is wrong."""
+
+    def logits(self, obs):
+        return np.array([4.0, 0.0, 0.0])  # LEFT, RIGHT, FORWARD of the goto type
+
+
+@pytest.mark.parametrize("sample", [False, True])
+def test_a_cycling_policy_escapes_only_with_escape_on(sample):
+    env = _env("unlock_reach", 0)
+    key = next(c for c in env.grid.grid if c is not None and c.type == "key")
+    lib = minigrid_skills()
+    spec = lib[lib.index[f"goto:{key.color}:key"]]
+    spec.begin(env)
+    assert spec.applies  # the planner reaches it
+    results = {}
+    for escape in (None, 1):
+        skill = LearnedSkill(copy.deepcopy(spec), _Spinner(), sample=sample, seed=0, escape=escape)
+        skill.budget = 400
+        results[escape] = run_skill(skill, copy.deepcopy(env))[0]
+    assert results[None] is SkillStatus.BUDGET
+    assert results[1] is SkillStatus.SUCCESS
+
+
+def test_escape_leaves_a_policy_that_does_not_cycle_alone():
+    """The shipped goto policy, argmax: where it reaches its target without returning to a
+    pose, the escape changes none of its actions."""
+    pol = load_policies()["goto"]
+    spec = minigrid_skills()[minigrid_skills().index["goto:yellow:ball"]]
+    compared = 0
+    for seed in range(12):
+        env = _env("key_corridor_v0", seed)
+        if not find(env, "ball", "yellow"):
+            continue
+        runs = {}
+        for escape in (None, 1):
+            skill = LearnedSkill(copy.deepcopy(spec), pol, sample=False, seed=0, escape=escape)
+            e = copy.deepcopy(env)
+            skill.begin(e)
+            poses, status = [], None
+            for _ in range(64):
+                out = skill.act(e)
+                if isinstance(out, SkillStatus):
+                    status = out
+                    break
+                poses.append((tuple(int(v) for v in e.agent_pos), int(e.agent_dir), out))
+                e.step(out)
+            runs[escape] = (status, poses)
+        status, poses = runs[None]
+        if status is SkillStatus.SUCCESS and len({p[:2] for p in poses}) == len(poses):
+            assert runs[1] == runs[None]
+            compared += 1
+    assert compared >= 3

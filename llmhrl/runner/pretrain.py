@@ -174,6 +174,7 @@ def pretrain(cfg: DictConfig, name: str, out: Path, progress: bool = True) -> di
     result = evaluate_type(cfg, name, policy, int(p.eval_episodes))
     meta = {"skill_type": name, "env": cfg.env.name, "seed": seed, "train_env_steps": collector.env_steps,
             "pretrain_wall_s": wall, "eval_episodes": int(p.eval_episodes), **result,
+            "eval_settings": _eval_settings(cfg, 0),
             "config": OmegaConf.to_container(p, resolve=True),
             # the types after the first start from its trunk, so they retrain in one run
             "retrain": f"llmhrl skills pretrain env={cfg.env.name} train.force=true (make pretrain-skills)"}
@@ -205,6 +206,19 @@ def _wall(metrics: Path) -> float:
     if not metrics.exists() or not metrics.read_text().strip():
         return 0.0
     return float(json.loads(metrics.read_text().splitlines()[-1])["wall_s"])
+
+
+def _eval_settings(cfg: DictConfig, seed: int) -> dict:
+    """How a success rate was measured: the evaluation seed and how the learned skills ran."""
+    return {"seed": seed, "sample": bool(cfg.skills.sample), "escape": cfg.skills.get("escape", 1)}
+
+
+def record_eval(cfg: DictConfig, meta_path: Path, result: dict, episodes: int, seed: int) -> None:
+    """Write a new measurement (:func:`evaluate_type`) into a weights' ``.json``, replacing the
+    one taken at pretraining; the training config and wall time stay."""
+    meta = json.loads(Path(meta_path).read_text()) if Path(meta_path).exists() else {}
+    meta.update(result, eval_episodes=episodes, eval_settings=_eval_settings(cfg, seed))
+    save_atomic_json(meta, Path(meta_path))
 
 
 def save_atomic_json(obj: dict, path: Path) -> None:
