@@ -437,3 +437,51 @@ def test_escape_leaves_a_policy_that_does_not_cycle_alone():
             assert runs[1] == runs[None]
             compared += 1
     assert compared >= 3
+
+
+def test_roamed_starts_put_the_agent_anywhere_it_can_walk_to():
+    """With skills.pretrain.roam, a start opens closed doors at random and moves the agent to
+    an empty cell it can walk to; the start still has a target the skill can reach."""
+    from llmhrl.runner.pretrain import sub_env
+
+    sub = sub_env(make_cfg("skills=learned", "skills.pretrain.roam=1.0"), "goto")
+    for i in range(10):
+        sub.reset(seed=i)
+        assert sub.env.grid.get(*sub.env.agent_pos) is None  # not on a door or an object
+        assert sub.skill.applies and sub.skill._plan
+    base = _env("key_corridor_v1", 3)
+    closed = [c for c in base.grid.grid if c is not None and c.type == "door" and not c.is_open and not c.is_locked]
+    locked = [c for c in base.grid.grid if c is not None and c.type == "door" and c.is_locked]
+    assert closed and locked
+    cells, opened = set(), 0
+    for _ in range(20):
+        env = copy.deepcopy(base)
+        sub._roam(env)
+        assert env.grid.get(*env.agent_pos) is None
+        doors = [c for c in env.grid.grid if c is not None and c.type == "door"]
+        opened += sum(d.is_open for d in doors) - sum(d.is_open for d in base.grid.grid if d is not None and d.type == "door")
+        assert sum(d.is_locked for d in doors) == len(locked)  # locked doors stay locked
+        cells.add(tuple(int(v) for v in env.agent_pos))
+    assert 0.25 * 20 * len(closed) <= opened <= 0.75 * 20 * len(closed)  # about half of them
+    assert len(cells) >= 8  # anywhere, not next to where it stood
+
+
+def test_finetune_stage_switches_the_starts_and_keeps_the_main_trunk_for_init_from(tmp_path):
+    from llmhrl.runner.pretrain import _warm_start
+
+    cfg = make_cfg(*PRETRAIN_TINY, "skills.pretrain.env_steps=1024", "skills.pretrain.finetune.types=[goto]",
+                   "skills.pretrain.finetune.env_steps=512", "skills.pretrain.finetune.roam=1.0")
+    meta = pretrain(cfg, "goto", tmp_path / "goto", progress=False)
+    assert meta["train_env_steps"] == 1536 and meta["config"]["finetune"]["roam"] == 1.0
+    main = torch.load(tmp_path / "goto" / "checkpoint_main.pt", weights_only=False)
+    final = torch.load(tmp_path / "goto" / "checkpoint.pt", weights_only=False)
+    assert main["hl_steps"] == 1024 and final["hl_steps"] == 1536  # pretraining stores its env steps there
+    assert all(e.roam == 0.0 for e in pickle.loads(main["collector"]).envs)
+    assert all(e.roam == 1.0 for e in pickle.loads(final["collector"]).envs)
+    # a type that starts from goto's trunk gets it as of goto's main stage, before fine-tuning
+    learner = _learner(cfg, 4)
+    _warm_start(learner, tmp_path / "goto")
+    got = learner.common.state_dict()
+    assert all(torch.equal(got[k], v) for k, v in main["learner"]["common"].items())
+    assert not all(torch.equal(got[k], v) for k, v in final["learner"]["common"].items())
+    assert pretrain(cfg, "pick", tmp_path / "pick", progress=False)["train_env_steps"] == 1024  # not listed

@@ -14,6 +14,10 @@ pretrain:
   out: runs/skills/minigrid   # <out>/<type>/: metrics.jsonl, checkpoint.pt, <type>.npz, <type>.json
   env_steps: 1000000  # primitive steps per skill type
   steps: {open_box: 1500000}   # per-type budgets that replace env_steps (OpenBox learned slowest)
+  finetune:           # then, for these types, this many more steps from starts with these settings
+    types: []
+    env_steps: 0
+    roam: 0.0
   init_from: goto     # later types start their observation trunk from this type's (shared navigation);
                       # a mapping {default: T, <type>: T2, ...} picks one per type
   eval_episodes: 500  # fresh sub-task episodes for the success rate written beside the weights
@@ -21,6 +25,8 @@ pretrain:
   step_cost: 0.0      # reward per step (the shaping already prefers short paths)
   explore: 0.4        # chance that a sub-task of a start's prefix is a random skill instead of the
                       # oracle's (states an exploring high level reaches: defective keys, wrong rooms)
+  roam: 0.0           # MiniGrid: chance that a start then opens doors at random and puts the agent on
+                      # any cell it can walk to (room-to-room paths a wandering high level needs)
   learner:            # PPO (the high-level learner's code) on sub-task episodes
     lr: 0.0005
     num_envs: 16

@@ -75,7 +75,7 @@ def sub_env(cfg: DictConfig, name: str):
 
     return SubtaskEnv(SKILL_TYPES[name], make_task, minigrid_skills(budget=int(cfg.env.skill_budget)),
                       budget=int(cfg.env.skill_budget), shaping=float(p.shaping), step_cost=float(p.step_cost),
-                      explore=float(p.explore))
+                      explore=float(p.explore), roam=float(p.get("roam", 0.0)))
 
 
 def _spec(cfg: DictConfig, sub) -> dict:
@@ -131,22 +131,33 @@ def pretrain(cfg: DictConfig, name: str, out: Path, progress: bool = True) -> di
     learner = _learner(cfg, envs[0].n_actions, _spec(cfg, envs[0]))
     collector = Collector(envs, learner, envs[0].n_actions, seed=seed)
     gen = torch.Generator().manual_seed(seed)
-    budget = int((p.get("steps") or {}).get(name, p.env_steps))
+    main = int((p.get("steps") or {}).get(name, p.env_steps))
+    ft = p.get("finetune") or {}
+    extra = int(ft.get("env_steps", 0)) if name in (ft.get("types") or []) else 0
+    budget = main + extra
     iteration, episodes = 0, 0
     ckpt, metrics = out / "checkpoint.pt", out / "metrics.jsonl"
+    ckpt_main = out / "checkpoint_main.pt"  # the end of the main stage: what init_from reads
     if cfg.train.force:
         ckpt.unlink(missing_ok=True)
+        ckpt_main.unlink(missing_ok=True)
     if ckpt.exists():
         collector, state = restore(ckpt, learner, gen)
         iteration, episodes = state["iteration"], state["episodes"]
     elif _init_from(p, name):
-        _warm_start(learner, out.parent / _init_from(p, name) / "checkpoint.pt")
+        _warm_start(learner, out.parent / _init_from(p, name))
     trim_metrics(metrics, iteration)
     wall0 = _wall(metrics)
     bar = tqdm(total=budget, initial=min(collector.env_steps, budget), unit="step", disable=not progress,
                dynamic_ncols=True, desc=f"skill {name}")
     t0 = time.perf_counter()
     while collector.env_steps < budget:
+        if extra and collector.env_steps >= main:
+            if not ckpt_main.exists():
+                shutil.copy2(ckpt, ckpt_main)
+            for e in collector.envs:  # the fine-tuning stage's starts
+                e.roam = float(ft.get("roam", getattr(e, "roam", 0.0)))
+                e.explore = float(ft.get("explore", e.explore))
         t_it = time.perf_counter()
         s0 = collector.env_steps
         batch = collector.collect(int(p.learner.rollout_len), None, 0.0)
@@ -164,7 +175,8 @@ def pretrain(cfg: DictConfig, name: str, out: Path, progress: bool = True) -> di
             f.write(json.dumps(row) + "\n")
         bar.update(min(collector.env_steps, budget) - bar.n)
         bar.set_postfix(success=f"{row['train_success'] or 0:.2f}", sps=f"{row['steps_per_s']:.0f}")
-        if iteration % int(cfg.train.checkpoint_every) == 0 or collector.env_steps >= budget:
+        if (iteration % int(cfg.train.checkpoint_every) == 0 or collector.env_steps >= budget
+                or (extra and s0 < main <= collector.env_steps)):
             save_checkpoint(ckpt, learner, collector, gen, iteration, collector.env_steps, episodes, None)
     bar.close()
     wall = wall0 + time.perf_counter() - t0
@@ -191,9 +203,13 @@ def _init_from(p: DictConfig, name: str) -> str | None:
     return None if src in (None, name) else str(src)
 
 
-def _warm_start(learner: PPOLearner, path: Path) -> None:
-    """Start a skill type's observation trunk from another type's (its navigation is shared);
-    the action head and the critic start fresh, since the action sets differ."""
+def _warm_start(learner: PPOLearner, src: Path) -> None:
+    """Start a skill type's observation trunk from another type's (its navigation is shared),
+    as it was at the end of that type's main stage (before any fine-tuning); the action head
+    and the critic start fresh, since the action sets differ."""
+    path = src / "checkpoint_main.pt"
+    if not path.exists():
+        path = src / "checkpoint.pt"
     if not path.exists():
         raise build.ConfigError(f"skills.pretrain.init_from: no checkpoint at {path}; pretrain that "
                                 f"skill type first (it is listed first in skills.pretrain.types)")

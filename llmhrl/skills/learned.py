@@ -348,7 +348,9 @@ class SubtaskEnv(SubtaskEpisodes):
     them) and a few random moves, then draws a target the skill can reach (any type and color
     of its objects). With probability ``explore`` each sub-task of that prefix is instead a
     random skill of the library (run by the planner), as an exploring high level calls them:
-    defective keys picked up and dropped, the wrong rooms opened. The reward is the manual
+    defective keys picked up and dropped, the wrong rooms opened. With probability ``roam`` the
+    start is then moved where a wandering high level leaves the agent (:meth:`_roam`: doors
+    opened, the agent anywhere it can walk to). The reward is the manual
     one: 1 on completion, minus a small cost per step, plus potential-based shaping on the
     planner's distance to the target (a training signal only: the policy never sees the
     distance). An episode ends on completion, on a
@@ -359,10 +361,13 @@ class SubtaskEnv(SubtaskEpisodes):
     ``info["duration"]`` and ``info["success"]``) so the high-level learner's collector runs it.
     """
 
+    roam = 0.0  # (the class default: sub-task envs pickled in older checkpoints lack it)
+
     def __init__(self, stype: SkillType, make_env: Callable, planner: SkillLibrary, budget: int = 64,
                  shaping: float = 0.05, step_cost: float = 0.0, tasks: tuple[str, ...] | None = None,
-                 explore: float = 0.0):
+                 explore: float = 0.0, roam: float = 0.0):
         self.stype, self.planner, self.budget, self.explore = stype, planner, budget, explore
+        self.roam = roam
         self.shaping, self.step_cost = shaping, step_cost
         self.tasks = tuple(tasks or stype.tasks)
         self.envs = {t: make_env(t) for t in self.tasks}
@@ -418,6 +423,8 @@ class SubtaskEnv(SubtaskEpisodes):
             return False
         for _ in range(int(self.rng.integers(0, 9))):  # a few random moves: varied poses
             env.step(int(self.rng.integers(3)))
+        if self.roam > 0 and self.rng.random() < self.roam:
+            self._roam(env)
         # a target the skill can reach: any of its object types and colors present
         choices = []
         for obj in t.objects:
@@ -431,6 +438,28 @@ class SubtaskEnv(SubtaskEpisodes):
         self.skill = choices[int(self.rng.integers(len(choices)))]
         self.env = env
         return True
+
+    def _roam(self, env) -> None:
+        """Where a high level that has wandered for a while leaves the agent: each closed,
+        unlocked door open with probability 1/2, the agent on a random empty cell it can
+        walk to, facing a random way (so paths from room to room, past open doors)."""
+        for c in env.grid.grid:
+            if c is not None and c.type == "door" and not c.is_open and not c.is_locked and self.rng.random() < 0.5:
+                c.is_open = True
+        env.grid_version += 1
+        w, cells = env.grid.width, env.grid.grid
+        start = int(env.agent_pos[1]) * w + int(env.agent_pos[0])
+        seen, queue = {start}, [start]
+        for i in queue:  # breadth-first over cells the agent can stand on
+            for j in (i + 1, i - 1, i + w, i - w):
+                c = cells[j]
+                if j not in seen and (c is None or c.can_overlap()):
+                    seen.add(j)
+                    queue.append(j)
+        empty = sorted(i for i in seen if cells[i] is None)
+        i = empty[int(self.rng.integers(len(empty)))]
+        env.agent_pos = (i % w, i // w)
+        env.agent_dir = int(self.rng.integers(4))
 
     # -- for evaluation beside the planner ---------------------------------------------------
     def description(self) -> str:
