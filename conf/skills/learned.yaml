@@ -15,9 +15,9 @@ pretrain:
   env_steps: 1000000  # primitive steps per skill type
   steps: {open_box: 1500000}   # per-type budgets that replace env_steps (OpenBox learned slowest)
   finetune:           # then, for these types, this many more steps from starts with these settings
-    types: []
-    env_steps: 0
-    roam: 0.0
+    types: [goto, pick]
+    env_steps: 500000
+    roam: 0.5
   init_from: goto     # later types start their observation trunk from this type's (shared navigation);
                       # a mapping {default: T, <type>: T2, ...} picks one per type
   eval_episodes: 500  # fresh sub-task episodes for the success rate written beside the weights
