@@ -21,7 +21,8 @@ from llmhrl.skills.minigrid import PICKUP, TOGGLE, find, minigrid_skills
 PRETRAIN_TINY = ["skills=learned", "skills.pretrain.env_steps=1024", "skills.pretrain.learner.num_envs=4",
                  "skills.pretrain.learner.rollout_len=64", "skills.pretrain.learner.minibatch_size=128",
                  "skills.pretrain.learner.epochs=1", "skills.pretrain.eval_episodes=5",
-                 "skills.pretrain.init_from=null", "train.checkpoint_every=1", "train.torch_threads=1"]
+                 "skills.pretrain.init_from=null", "skills.pretrain.finetune.types=[]", "train.checkpoint_every=1",
+                 "train.torch_threads=1"]
 
 
 def _env(task="key_corridor_v1", seed=3):
@@ -225,7 +226,7 @@ CRAFTER_TINY = ["skills=learned", "env=crafter", "skills.pretrain.crafter.env_st
                 "skills.pretrain.learner.num_envs=2", "skills.pretrain.learner.rollout_len=128",
                 "skills.pretrain.learner.minibatch_size=128", "skills.pretrain.learner.epochs=1",
                 "skills.pretrain.crafter.eval_episodes=3", "skills.pretrain.crafter.init_from=null",
-                "train.torch_threads=1"]
+                "skills.pretrain.crafter.steps.make_wood_pickaxe=512", "train.torch_threads=1"]
 
 
 def test_crafter_learned_library_and_preconditions():
@@ -261,7 +262,7 @@ def test_crafter_tiny_pretraining(tmp_path):
     assert meta["planner_success"] == 1.0
     assert meta["retrain"].startswith("llmhrl skills pretrain env=crafter train.force=true")
     rows = [json.loads(line) for line in (tmp_path / "m" / "metrics.jsonl").open()]
-    assert rows[-1]["env_steps"] >= 512
+    assert 512 <= rows[-1]["env_steps"] < 1024  # the tiny budget, not a shipped type's
 
 
 def test_cli_skills_eval_and_a_run_with_learned_skills(tmp_path):

@@ -33,9 +33,12 @@ MOVE_ACTIONS = (ACTIONS["move_left"], ACTIONS["move_right"], ACTIONS["move_up"],
 class CrafterSkillType:
     """A learnable Crafter skill: its planner description, action set and shaping target."""
 
-    def __init__(self, name: str, description: str, final: str, target: str | None, radius: int):
+    def __init__(self, name: str, description: str, final: str, target: str | None, radius: int,
+                 fight: bool = False):
         self.name, self.description = name, description
-        self.actions = MOVE_ACTIONS + (ACTIONS[final],)
+        # ``fight``: also ``do`` (hit what it faces), so a skill that walks to a table can fight
+        # off a zombie instead of being killed on the way
+        self.actions = MOVE_ACTIONS + ((ACTIONS["do"],) if fight and final != "do" else ()) + (ACTIONS[final],)
         self.target, self.radius = target, radius  # reach within ``radius`` of a ``target`` cell
 
     def distance(self, env) -> float | None:
@@ -57,9 +60,9 @@ CRAFTER_SKILL_TYPES: dict[str, CrafterSkillType] = {
     t.name: t for t in (
         CrafterSkillType("collect_wood", "collect wood", "do", "tree", 0),
         CrafterSkillType("place_table", "place table", "place_table", None, 0),
-        CrafterSkillType("make_wood_pickaxe", "make wood pickaxe", "make_wood_pickaxe", "table", 1),
+        CrafterSkillType("make_wood_pickaxe", "make wood pickaxe", "make_wood_pickaxe", "table", 1, fight=True),
         CrafterSkillType("collect_stone", "collect stone", "do", "stone", 0),
-        CrafterSkillType("make_stone_pickaxe", "make stone pickaxe", "make_stone_pickaxe", "table", 1),
+        CrafterSkillType("make_stone_pickaxe", "make stone pickaxe", "make_stone_pickaxe", "table", 1, fight=True),
     )
 }
 
