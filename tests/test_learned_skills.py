@@ -486,3 +486,21 @@ def test_finetune_stage_switches_the_starts_and_keeps_the_main_trunk_for_init_fr
     assert all(torch.equal(got[k], v) for k, v in main["learner"]["common"].items())
     assert not all(torch.equal(got[k], v) for k, v in final["learner"]["common"].items())
     assert pretrain(cfg, "pick", tmp_path / "pick", progress=False)["train_env_steps"] == 1024  # not listed
+
+
+def test_a_finished_pretraining_resumed_into_the_finetune_stage_matches_a_straight_run(tmp_path):
+    """How the shipped goto and pick weights were made: a finished main stage, continued from
+    its checkpoint into the fine-tuning stage, gives the metrics of one run through both."""
+    stage = ["skills.pretrain.finetune.env_steps=512", "skills.pretrain.finetune.roam=1.0"]
+    straight = make_cfg(*PRETRAIN_TINY, "skills.pretrain.env_steps=1024", "skills.pretrain.finetune.types=[goto]",
+                        *stage)
+    pretrain(straight, "goto", tmp_path / "a", progress=False)
+    main_only = make_cfg(*PRETRAIN_TINY, "skills.pretrain.env_steps=1024", *stage)
+    pretrain(main_only, "goto", tmp_path / "b", progress=False)
+    (tmp_path / "b" / "goto.json").unlink()
+    pretrain(straight, "goto", tmp_path / "b", progress=False)
+    keys = ("env_steps", "episodes", "train_success", "loss_objective", "loss_critic", "entropy")
+    rows = [[{k: r[k] for k in keys} for r in map(json.loads, (tmp_path / d / "metrics.jsonl").open())]
+            for d in ("a", "b")]
+    assert len(rows[0]) == 6 and rows[0] == rows[1]
+    assert (tmp_path / "b" / "checkpoint_main.pt").exists()
