@@ -20,7 +20,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from llmhrl.runner import build  # noqa: E402
+from llmhrl.runner.evaluate import oracle_policy  # noqa: E402
 from llmhrl.runner.prior_tools import compose_cfg  # noqa: E402
+from llmhrl.skills.base import SkillStatus  # noqa: E402
 
 
 def probe(env_name: str, task: str, p: float, episodes: int, overrides: list[str]) -> dict:
@@ -33,9 +35,9 @@ def probe(env_name: str, task: str, p: float, episodes: int, overrides: list[str
         env.reset(seed=1000 + ep)
         done, k = False, 0
         while not done:
-            a = lib.index[env.unwrapped.oracle_subtask()] if rng.random() < p else int(rng.integers(env.n_actions))
+            a = oracle_policy(None, env) if rng.random() < p else int(rng.integers(env.n_actions))
             _, _, term, trunc, info = env.step(a)
-            if str(info["status"]).split(".")[-1].lower() == "budget":
+            if info["status"] == SkillStatus.BUDGET.value:
                 d = lib.descriptions[a].split(":")
                 budget[f"{d[0]}:{d[-1]}"] += 1
             k += info["duration"]

@@ -14,7 +14,7 @@ pretrain:
   out: runs/skills/minigrid   # <out>/<type>/: metrics.jsonl, checkpoint.pt, <type>.npz, <type>.json
   env_steps: 1000000  # primitive steps per skill type
   steps: {open_box: 1500000}   # per-type budgets that replace env_steps (OpenBox learned slowest)
-  finetune:           # then, for these types, this many more steps from starts with these settings
+  finetune:           # then, for these types, this many more steps from starts roamed with this chance
     types: [goto, pick]
     env_steps: 500000
     roam: 0.5

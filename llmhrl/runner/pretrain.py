@@ -156,8 +156,7 @@ def pretrain(cfg: DictConfig, name: str, out: Path, progress: bool = True) -> di
             if not ckpt_main.exists():
                 shutil.copy2(ckpt, ckpt_main)
             for e in collector.envs:  # the fine-tuning stage's starts
-                e.roam = float(ft.get("roam", getattr(e, "roam", 0.0)))
-                e.explore = float(ft.get("explore", e.explore))
+                e.roam = float(ft.roam)
         t_it = time.perf_counter()
         s0 = collector.env_steps
         batch = collector.collect(int(p.learner.rollout_len), None, 0.0)

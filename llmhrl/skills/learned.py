@@ -39,7 +39,7 @@ from minigrid.core.constants import COLOR_NAMES, OBJECT_TO_IDX
 
 from llmhrl.skills.base import Skill, SkillLibrary, SkillStatus, run_skill
 from llmhrl.skills.minigrid import (FORWARD, LEFT, RIGHT, GoToObject, OpenBox, OpenDoor, PickupObject,
-                                    PlannerSkill, UnlockDoor, find, minigrid_skills, plan_to_face)
+                                    PlannerSkill, UnlockDoor, find, minigrid_skills, plan_to_face, reachable_cells)
 
 VIEW = 25  # 2 * 13 - 1: the whole 13x13 grid is in view wherever the agent stands
 HALF = VIEW // 2
@@ -448,15 +448,7 @@ class SubtaskEnv(SubtaskEpisodes):
                 c.is_open = True
         env.grid_version += 1
         w, cells = env.grid.width, env.grid.grid
-        start = int(env.agent_pos[1]) * w + int(env.agent_pos[0])
-        seen, queue = {start}, [start]
-        for i in queue:  # breadth-first over cells the agent can stand on
-            for j in (i + 1, i - 1, i + w, i - w):
-                c = cells[j]
-                if j not in seen and (c is None or c.can_overlap()):
-                    seen.add(j)
-                    queue.append(j)
-        empty = sorted(i for i in seen if cells[i] is None)
+        empty = sorted(i for i in reachable_cells(env) if cells[i] is None)  # through the doors just opened
         i = empty[int(self.rng.integers(len(empty)))]
         env.agent_pos = (i % w, i // w)
         env.agent_dir = int(self.rng.integers(4))

@@ -109,6 +109,11 @@ def plan_to_face(env, targets: set[tuple[int, int]]) -> list[int] | None:
     return _reach(env).plan([y * w + x for x, y in targets])
 
 
+def reachable_cells(env) -> set[int]:
+    """Flat indices (``y * width + x``) of the cells a path from the agent's pose reaches."""
+    return {state >> 2 for state in _reach(env).order}
+
+
 def find(env, obj_type: str, color: str, where=None) -> set[tuple[int, int]]:
     """Positions of the objects of this type and color (optionally filtered by ``where``)."""
     cache = _grid_cache(env)
