@@ -1,38 +1,49 @@
 # llmhrl: `make install` once, then `make test`.
 PY ?= python3
-VENV ?= .venv
+# the checkout this Makefile is in: `make -f path/to/Makefile ...` works from any directory, and
+# writes runs/, multirun/ and figures/ there
+ROOT := $(dir $(abspath $(lastword $(MAKEFILE_LIST))))
+VENV ?= $(ROOT).venv
 BIN := $(VENV)/bin
 
 .PHONY: install test test-fast bench reproduce-figures prior-quality pretrain-skills clean
 
-# make reproduce-figures            the paper's MiniGrid, Crafter and SkillHack comparisons, offline
-#                                   language-model prior (minilm) and the simulated prior at a
-#                                   10% error rate
-# make reproduce-figures FAST=1     a few-minute version (tiny budgets, 2 seeds)
+# make reproduce-figures            every figure preset (conf/experiment/fig_*.yaml): the paper's
+#                                   MiniGrid, Crafter, SkillHack and uArm comparisons, with the
+#                                   offline prior (minilm) and the simulated prior at a 10% error rate
+# make reproduce-figures FAST=1     a few-minute version: each preset's _fast twin
 # make reproduce-figures FIGS=fig_crafter   one figure only
 # make reproduce-figures PRIOR=openai   (or local / replay, with their prior.* settings in ARGS)
+# PLOT_ARGS go to `llmhrl plot` (e.g. --episodes 5 for the prior's measured accuracy)
 PRIOR ?=
 ARGS ?=
+PLOT_ARGS ?=
 SUFFIX := $(if $(FAST),_fast,)
-# one sweep preset per figure of the paper (conf/experiment/)
-FIGS ?= fig_minigrid fig_crafter fig_skillhack fig_uarm
+# one sweep preset per figure of the paper: every conf/experiment/fig_*.yaml but the _fast twins
+FIGS ?= $(sort $(patsubst $(ROOT)conf/experiment/%.yaml,%,$(filter-out %_fast.yaml,$(wildcard $(ROOT)conf/experiment/fig_*.yaml))))
+# where make pretrain-skills ships the retrained weights
+SHIP ?= $(ROOT)llmhrl/skills/weights
 
 install:
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install --upgrade "pip<27"
-	$(BIN)/pip install -e ".[dev]"
+	$(BIN)/pip install -e "$(ROOT).[dev]"
 
 test:
-	$(BIN)/python -m pytest -q
+	cd $(ROOT) && $(BIN)/python -m pytest -q
 
 test-fast:
-	$(BIN)/python -m pytest -q -m "not slow"
+	cd $(ROOT) && $(BIN)/python -m pytest -q -m "not slow"
 
 bench:
-	$(BIN)/python experiments/bench_option_env.py
+	$(BIN)/python $(ROOT)experiments/bench_option_env.py
 	$(BIN)/llmhrl bench --task make_stone_pickaxe
 
 reproduce-figures:
+	@test -n "$(strip $(FIGS))" || { echo "reproduce-figures: no figure preset (conf/experiment/fig_*.yaml)"; exit 1; }
+	@for fig in $(FIGS); do exp=$${fig}$(SUFFIX); \
+	  test -f $(ROOT)conf/experiment/$$exp.yaml || { echo "reproduce-figures: no preset conf/experiment/$$exp.yaml (FIGS=$(FIGS)$(if $(FAST), FAST=1)): add it, or leave $$fig out of FIGS"; exit 1; }; \
+	done
 	@for fig in $(FIGS); do exp=$${fig}$(SUFFIX); \
 	  if [ -z "$(PRIOR)" ]; then \
 	    $(BIN)/llmhrl train -m experiment=$$exp prior=minilm $(ARGS) || exit 1; \
@@ -40,17 +51,17 @@ reproduce-figures:
 	  else \
 	    $(BIN)/llmhrl train -m experiment=$$exp prior=$(PRIOR) $(ARGS) || exit 1; \
 	  fi; \
-	  $(BIN)/llmhrl plot multirun/$$exp --out figures/$$exp || exit 1; \
+	  $(BIN)/llmhrl plot multirun/$$exp --out figures/$$exp $(PLOT_ARGS) || exit 1; \
 	done
 
 # retrain the shipped skill weights (llmhrl/skills/weights/<env>) from scratch
 pretrain-skills:
-	$(BIN)/llmhrl skills pretrain env=minigrid train.force=true --ship llmhrl/skills/weights/minigrid $(ARGS)
-	$(BIN)/llmhrl skills pretrain env=crafter train.force=true --ship llmhrl/skills/weights/crafter $(ARGS)
+	$(BIN)/llmhrl skills pretrain env=minigrid train.force=true --ship $(SHIP)/minigrid $(ARGS)
+	$(BIN)/llmhrl skills pretrain env=crafter train.force=true --ship $(SHIP)/crafter $(ARGS)
 
 prior-quality:
 	$(BIN)/llmhrl train -m experiment=prior_quality $(ARGS)
-	$(BIN)/llmhrl plot multirun/prior_quality --out figures/prior_quality
+	$(BIN)/llmhrl plot multirun/prior_quality --out figures/prior_quality $(PLOT_ARGS)
 
 clean:
 	rm -rf runs multirun outputs .pytest_cache

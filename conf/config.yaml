@@ -9,7 +9,7 @@ defaults:
   - skills: planner
   - logger: jsonl
   - _self_
-  - optional experiment: null   # presets in conf/experiment/: llmhrl train -m experiment=fig_minigrid
+  - experiment: null   # presets in conf/experiment/: llmhrl train -m experiment=fig_minigrid
   - override hydra/launcher: joblib   # sweeps run one job per local core (hydra.launcher.n_jobs=N)
 
 seed: 0
@@ -19,7 +19,7 @@ train:
   episodes: ${oc.select:task.episodes,null}     # budget in episodes of learner=qlearning (the uArm tasks)
   torch_threads: auto            # auto: all cores for one run, cores // n_jobs in a joblib sweep
   checkpoint_every: 5            # iterations between checkpoints (resume point)
-  progress: true                 # tqdm bar with steps, success rate and steps/s
+  progress: true                 # a tqdm bar on a terminal; elsewhere a plain line per 5% or 30 s
   force: false                   # retrain even if eval.json exists
 
 eval:

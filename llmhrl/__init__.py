@@ -11,3 +11,10 @@ Layers, each in its own package, wired together only by :mod:`llmhrl.runner`:
 """
 
 __version__ = "0.1.0"
+
+# ``import llmhrl`` makes ``gym.make("llmhrl/UnlockReach-v0")`` work, as ``import minigrid`` does
+# for MiniGrid's ids. Registration names entry points as strings: no task module, and nothing of
+# torch, is imported until an environment is made.
+from llmhrl.envs import register_all as _register_all  # noqa: E402
+
+_register_all()

@@ -85,3 +85,30 @@ def test_fast_grid_encoding_matches_minigrid(task):
             assert np.array_equal(u._encode_grid(), u.grid.encode())
             if term or trunc:
                 break
+
+
+def test_import_llmhrl_registers_every_task_without_torch():
+    """The ecosystem's habit (``import minigrid``): importing the package registers its ids,
+    and nothing torch-heavy is imported until an environment is made."""
+    import subprocess
+    import sys
+
+    code = ("import sys, gymnasium as gym, llmhrl\n"
+            "assert 'torch' not in sys.modules, 'import llmhrl pulled in torch'\n"
+            f"ids = {[v[0] for v in TASKS.values()]!r}\n"
+            "missing = [i for i in ids if i not in gym.registry]\n"
+            "assert not missing, missing\n"
+            "env = gym.make('llmhrl/UnlockReach-v0')\n"
+            "obs, info = env.reset(seed=0)\n"
+            "print(info['goal'])\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "key" in r.stdout or "door" in r.stdout or "ball" in r.stdout, r.stdout
+
+
+@pytest.mark.parametrize("task", sorted(TASKS))
+def test_every_task_passes_gymnasiums_check_env(task):
+    from gymnasium.utils.env_checker import check_env
+
+    env = make_task(task)
+    check_env(env.unwrapped, skip_render_check=True)

@@ -384,3 +384,32 @@ def test_cache_is_bounded_in_size(tmp_path):
         c.set(f"k{i}", {"key": f"k{i}", "prompt": blob, "identity": {}, "response": {}})
     assert 0 < len(c) < 1000
     assert c.get("k999") is not None  # the newest entries stay
+
+
+def _local_run_log(server, cache_dir, out, *extra):
+    """A non-interactive ``llmhrl train prior=local`` run (as in a sweep job or Slurm): its
+    stdout, stderr and Hydra's job log, as lines."""
+    env = {**os.environ, "LLMHRL_CACHE_DIR": str(cache_dir)}
+    env.pop("LITELLM_LOG", None)
+    r = subprocess.run([sys.executable, "-m", "llmhrl.cli", "train", "prior=local",
+                        f"prior.api_base={server.url}", "prior.model=rule-model", *TINY,
+                        "prior.mode=batched", "train.progress=true", "train.env_steps=1000",
+                        f"hydra.run.dir={out}", *extra],
+                       capture_output=True, text=True, timeout=600, env=env)
+    assert r.returncode == 0, r.stderr[-3000:]
+    logs = "".join(p.read_text() for p in out.glob("*.log"))
+    return (r.stdout + r.stderr + logs).splitlines()
+
+
+def test_a_local_llm_run_logs_no_litellm_info_and_reports_retries_once(server, cache_dir, tmp_path):
+    server.fail_next = [500, 503]
+    lines = _local_run_log(server, cache_dir, tmp_path / "quiet")
+    assert len(server.counts) > 10  # the run did talk to the model
+    assert not [x for x in lines if "LiteLLM" in x or "HTTP Request" in x], lines[:20]
+    retries = [x for x in lines if "retry" in x and "rule-model" in x]
+    # each retry once, in llmhrl's words, on the console and in the job log (same line twice)
+    assert len({x.split("] ")[-1].split(" - ")[-1] for x in retries}) == 2, retries
+    assert len(lines) < 40, lines
+    # the test can fail: litellm's own log is there when asked for
+    loud = _local_run_log(server, tmp_path / "cache2", tmp_path / "loud", "prior.verbose=true")
+    assert any("LiteLLM" in x for x in loud)

@@ -15,3 +15,4 @@ cache: true              # shared disk cache of responses (diskcache)
 cache_dir: null          # default: $LLMHRL_CACHE_DIR, else the user's cache dir (~/.cache/llmhrl/prior)
 cache_size_gb: 2
 preflight: true          # check the key / reach the server before training starts
+verbose: false           # true: litellm's own INFO log (4 lines per request); else its WARNINGs only

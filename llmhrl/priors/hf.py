@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from llmhrl.priors.base import PriorProvider, PriorQuery
+from llmhrl.priors.logs import quiet_hf
 from llmhrl.priors.prompts import PromptSet
 
 
@@ -29,6 +30,7 @@ class HFPrior(PriorProvider):
         if not Path(path).is_dir():
             raise FileNotFoundError(f"prior.path={path} is not a directory holding a model "
                                     f"(config.json, weights and tokenizer files)")
+        quiet_hf()
         self.tokenizer = AutoTokenizer.from_pretrained(path, local_files_only=True)
         self.tokenizer.padding_side = "left"
         if self.tokenizer.pad_token is None:

@@ -34,6 +34,7 @@ import numpy as np
 from llmhrl.priors.answers import parse_batched, parse_yes_no, soft_yes
 from llmhrl.priors.base import PriorProvider, PriorQuery
 from llmhrl.priors.cache import ResponseCache, request_key
+from llmhrl.priors.logs import quiet_litellm
 from llmhrl.priors.prompts import TEMPLATE_VERSION, PromptSet
 
 log = logging.getLogger("llmhrl.prior")
@@ -43,13 +44,15 @@ class PriorUnavailable(RuntimeError):
     """The prior could not answer (retries exhausted, bad key, unknown prompt in a replay)."""
 
 
-def _litellm():
-    """Import litellm without network access at import time (its price map is bundled)."""
+def _litellm(verbose: bool = False):
+    """Import litellm without network access at import time (its price map is bundled), with
+    its logging at WARNING unless ``verbose`` (:mod:`llmhrl.priors.logs`)."""
     os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
     import litellm
 
     litellm.suppress_debug_info = True
     litellm.drop_params = True  # a provider that lacks an option (logprobs) drops it; soft says so
+    quiet_litellm(verbose)
     return litellm
 
 
@@ -58,8 +61,9 @@ class LiteLLMClient:
 
     def __init__(self, model: str, api_base: str | None = None, api_key_env: str | None = None,
                  dummy_key: str | None = None, timeout: float = 30.0, retries: int = 4,
-                 backoff: float = 1.0, max_backoff: float = 30.0):
+                 backoff: float = 1.0, max_backoff: float = 30.0, verbose: bool = False):
         self.model, self.api_base = model, api_base
+        self.verbose = bool(verbose)
         self.api_key_env, self.dummy_key = api_key_env, dummy_key
         self.timeout, self.retries = float(timeout), int(retries)
         self.backoff, self.max_backoff = float(backoff), float(max_backoff)
@@ -72,7 +76,7 @@ class LiteLLMClient:
         return self.dummy_key
 
     def complete(self, prompt: str, params: dict) -> dict:
-        litellm = _litellm()
+        litellm = _litellm(self.verbose)
         transient = (litellm.RateLimitError, litellm.Timeout, litellm.APIConnectionError,
                      litellm.InternalServerError, litellm.ServiceUnavailableError,
                      litellm.BadGatewayError)
@@ -98,7 +102,10 @@ class LiteLLMClient:
             if attempt < self.retries:
                 with self._lock:
                     self.retried += 1
-                time.sleep(min(self.max_backoff, self.backoff * 2**attempt))
+                wait = min(self.max_backoff, self.backoff * 2**attempt)
+                log.warning("prior %s: request failed (%s: %s); retry %d of %d in %.1f s", self.model,
+                            type(last).__name__, _short(last, 120), attempt + 1, self.retries, wait)
+                time.sleep(wait)
         where = f" at {self.api_base}" if self.api_base else ""
         raise PriorUnavailable(
             f"{self.model}{where} failed {self.retries + 1} times; last error: "

@@ -198,7 +198,8 @@ def llm_prior(cfg: DictConfig, preflight: bool = True):
             check_prior_access(cfg)
         client = LiteLLMClient(_litellm_model(cfg), api_base=p.api_base, api_key_env=p.api_key_env,
                                dummy_key="no-key" if p.name == "local" else None, timeout=p.timeout,
-                               retries=p.retries, backoff=p.backoff, max_backoff=p.max_backoff)
+                               retries=p.retries, backoff=p.backoff, max_backoff=p.max_backoff,
+                               verbose=bool(p.get("verbose", False)))
         cache = ResponseCache(default_dir(p.cache_dir), p.cache_size_gb) if p.cache else None
     except (CacheError, FileNotFoundError) as e:
         raise ConfigError(str(e)) from None

@@ -26,12 +26,12 @@ from pathlib import Path
 import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
-from tqdm import tqdm
 
 from llmhrl.envs import make_task
 from llmhrl.learners.ppo import PPOConfig, PPOLearner
 from llmhrl.learners.rollout import Collector
 from llmhrl.runner import build
+from llmhrl.runner.progress import Progress
 from llmhrl.runner.train import restore, save_checkpoint, trim_metrics
 from llmhrl.skills.base import SkillStatus, run_skill
 from llmhrl.skills.learned import SKILL_TYPES, FrozenPolicy, SubtaskEnv, obs_spec, skill_types
@@ -148,8 +148,8 @@ def pretrain(cfg: DictConfig, name: str, out: Path, progress: bool = True) -> di
         _warm_start(learner, out.parent / _init_from(p, name))
     trim_metrics(metrics, iteration)
     wall0 = _wall(metrics)
-    bar = tqdm(total=budget, initial=min(collector.env_steps, budget), unit="step", disable=not progress,
-               dynamic_ncols=True, desc=f"skill {name}")
+    bar = Progress(budget, initial=min(collector.env_steps, budget), unit="step", enabled=progress,
+                   desc=f"skill {name}")
     t0 = time.perf_counter()
     while collector.env_steps < budget:
         if extra and collector.env_steps >= main:
@@ -172,8 +172,8 @@ def pretrain(cfg: DictConfig, name: str, out: Path, progress: bool = True) -> di
                "wall_s": wall0 + time.perf_counter() - t0, **losses}
         with metrics.open("a") as f:
             f.write(json.dumps(row) + "\n")
-        bar.update(min(collector.env_steps, budget) - bar.n)
-        bar.set_postfix(success=f"{row['train_success'] or 0:.2f}", sps=f"{row['steps_per_s']:.0f}")
+        bar.update_to(collector.env_steps, success=f"{row['train_success'] or 0:.2f}",
+                      sps=f"{row['steps_per_s']:.0f}")
         if (iteration % int(cfg.train.checkpoint_every) == 0 or collector.env_steps >= budget
                 or (extra and s0 < main <= collector.env_steps)):
             save_checkpoint(ckpt, learner, collector, gen, iteration, collector.env_steps, episodes, None)

@@ -11,10 +11,10 @@ from collections.abc import Sequence
 import numpy as np
 from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig
-from tqdm import tqdm
 
 from llmhrl.priors.base import PriorQuery
 from llmhrl.runner import build
+from llmhrl.runner.progress import track
 from llmhrl.skills.option_env import format_traj
 from llmhrl.runner.train import CONF_DIR
 
@@ -95,7 +95,8 @@ def warm(cfg: DictConfig, scope: str = "all", max_goals: int | None = None,
     provider = build.prior_provider(cfg)
     skills, ctx = contexts(cfg, scope, max_goals)
     skills_t = tuple(skills)
-    for goal, traj in tqdm(ctx, desc=f"warm {provider.name}", unit="ctx", disable=not progress):
+    for goal, traj in track(ctx, total=len(ctx), desc=f"warm {provider.name}", unit="context",
+                            enabled=progress):
         provider.answer(PriorQuery(goal, traj, skills_t))
     return {"prior": provider.name, "contexts": len(ctx), **provider.stats.as_metrics()}
 

@@ -14,7 +14,6 @@ from pathlib import Path
 import numpy as np
 import torch
 from omegaconf import DictConfig
-from tqdm import tqdm
 
 from llmhrl.learners.qlearning import QConfig, TabularQ
 from llmhrl.learners.schedules import lambda_at
@@ -22,6 +21,7 @@ from llmhrl.priors.base import p_cs
 from llmhrl.runner import build
 from llmhrl.runner.evaluate import run_episodes
 from llmhrl.runner.loggers import make_logger
+from llmhrl.runner.progress import track
 from llmhrl.runner.train import save_atomic, trim_metrics, write_eval
 
 
@@ -57,8 +57,8 @@ def train_tabular(cfg: DictConfig, out: Path) -> dict:
 
     logger = make_logger(cfg, out)
     t0 = time.perf_counter()
-    for ep in tqdm(range(start, episodes), initial=start, total=episodes, unit="episode",
-                   disable=not cfg.train.progress, desc=f"{cfg.task.name}/{cfg.method.name}/s{cfg.seed}"):
+    for ep in track(range(start, episodes), initial=start, total=episodes, unit="episode",
+                    enabled=cfg.train.progress, desc=f"{cfg.task.name}/{cfg.method.name}/s{cfg.seed}"):
         lam = lambda_at(ep / episodes, **cfg.method.lambda_schedule) if provider else 0.0
         obs, _ = env.reset(seed=cfg.seed * 10_000 + ep)
         total, done, steps0 = 0.0, False, env.env_steps

@@ -18,13 +18,13 @@ import numpy as np
 import torch
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
-from tqdm import tqdm
 
 from llmhrl.learners.schedules import lambda_at
 from llmhrl.priors.llm import PriorUnavailable
 from llmhrl.runner import build, resolvers  # noqa: F401  (config resolvers)
 from llmhrl.runner.evaluate import evaluate, evaluate_fixed
 from llmhrl.runner.loggers import make_logger
+from llmhrl.runner.progress import Progress
 
 CONF_DIR = str(Path(__file__).resolve().parents[2] / "conf")
 
@@ -86,9 +86,8 @@ def _train(cfg: DictConfig, out: Path) -> dict:
     trim_metrics(metrics_path, iteration)  # 0 when the run starts afresh
 
     logger = make_logger(cfg, out)
-    bar = tqdm(total=budget, initial=min(collector.env_steps, budget), unit="step",
-               disable=not cfg.train.progress, dynamic_ncols=True,
-               desc=f"{cfg.task.name}/{cfg.method.name}/s{cfg.seed}")
+    bar = Progress(budget, initial=min(collector.env_steps, budget), unit="step",
+                   enabled=cfg.train.progress, desc=f"{cfg.task.name}/{cfg.method.name}/s{cfg.seed}")
     t_start = time.perf_counter()
     try:
         _loop(cfg, collector, learner, provider, prior_fn, gen, budget, logger, bar, metrics_path,
@@ -176,9 +175,8 @@ def _loop(cfg, collector, learner, provider, prior_fn, gen, budget, logger, bar,
         with metrics_path.open("a") as f:
             f.write(json.dumps(row) + "\n")
         logger.log(row)
-        bar.update(min(collector.env_steps, budget) - bar.n)
-        bar.set_postfix(success=f"{row['train_success'] or 0:.2f}", sps=f"{row['steps_per_s']:.0f}",
-                        lam=f"{lam:.2f}")
+        bar.update_to(collector.env_steps, success=f"{row['train_success'] or 0:.2f}",
+                      sps=f"{row['steps_per_s']:.0f}", lam=f"{lam:.2f}")
         if iteration % cfg.train.checkpoint_every == 0 or collector.env_steps >= budget:
             save_checkpoint(ckpt_path, learner, collector, gen, iteration, hl_steps, episodes, provider)
 

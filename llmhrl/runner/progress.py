@@ -1,0 +1,105 @@
+"""Progress of long runs: a tqdm bar on a terminal, plain lines everywhere else.
+
+A bar redraws several times a second; written into a file (a sweep job's log, Slurm's output,
+CI) that is thousands of carriage-return frames per run. Where the stream is not a terminal,
+:class:`Progress` prints one plain line when another ``every_frac`` of the total is done or
+``every_s`` seconds have passed since the last line, whichever comes first, and a last line at
+the end: a 150k-step run writes about 20-40 lines.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Iterable, Iterator
+
+
+class Progress:
+    """Counts towards ``total``; ``update_to(n, **postfix)`` after each unit of work.
+
+    ``enabled=False`` shows nothing; ``bar=None`` (the default) picks the tqdm bar when the
+    stream is a terminal and plain lines otherwise."""
+
+    def __init__(self, total: int, initial: int = 0, unit: str = "step", desc: str = "",
+                 enabled: bool = True, bar: bool | None = None, every_frac: float = 0.05,
+                 every_s: float = 30.0, stream=None):
+        self.total, self.n, self.unit, self.desc = int(total), int(initial), unit, desc
+        self.stream = stream if stream is not None else sys.stderr
+        self.enabled = bool(enabled)
+        self.every_frac, self.every_s = float(every_frac), float(every_s)
+        self.postfix: dict = {}
+        self._tqdm = None
+        self._closed = False
+        if not self.enabled:
+            return
+        if bar is None:
+            bar = bool(getattr(self.stream, "isatty", lambda: False)())
+        if bar:
+            from tqdm import tqdm
+
+            self._tqdm = tqdm(total=self.total, initial=min(self.n, self.total), unit=unit, desc=desc,
+                              dynamic_ncols=True, file=self.stream)
+        self._t0 = self._last_t = time.monotonic()
+        self._n0 = self._last_n = self.n
+
+    def update_to(self, n: int, **postfix) -> None:
+        """The work done is now ``n`` units; ``postfix`` (success=..., sps=...) is shown beside it."""
+        n = min(int(n), self.total)
+        self.postfix = postfix
+        if not self.enabled:
+            self.n = n
+            return
+        if self._tqdm is not None:
+            self._tqdm.update(n - self._tqdm.n)
+            if postfix:
+                self._tqdm.set_postfix(**postfix)
+            self.n = n
+            return
+        self.n = n
+        now = time.monotonic()
+        step = max(1, int(self.total * self.every_frac))
+        if n // step > self._last_n // step or now - self._last_t >= self.every_s:
+            self._line(now)
+
+    def _line(self, now: float) -> None:
+        pct = 100.0 * self.n / self.total if self.total else 100.0
+        elapsed = now - self._t0
+        rate = (self.n - self._n0) / elapsed if elapsed > 0 else 0.0
+        eta = (self.total - self.n) / rate if rate > 0 else None
+        extra = "".join(f", {k} {v}" for k, v in self.postfix.items())
+        eta_s = f", eta {_dur(eta)}" if eta is not None and self.n < self.total else ""
+        print(f"{self.desc}: {self.n}/{self.total} {self.unit}s ({pct:.0f}%){extra}, "
+              f"elapsed {_dur(elapsed)}{eta_s}", file=self.stream, flush=True)
+        self._last_t, self._last_n = now, self.n
+
+    def close(self) -> None:
+        if self._closed or not self.enabled:
+            return
+        self._closed = True
+        if self._tqdm is not None:
+            self._tqdm.close()
+        elif self.n != self._last_n:
+            self._line(time.monotonic())
+
+
+def track(iterable: Iterable, total: int, desc: str = "", unit: str = "item", enabled: bool = True,
+          initial: int = 0) -> Iterator:
+    """Iterate with a :class:`Progress` counting one unit per item."""
+    p = Progress(total, initial=initial, unit=unit, desc=desc, enabled=enabled)
+    n = initial
+    try:
+        for item in iterable:
+            yield item
+            n += 1
+            p.update_to(n)
+    finally:
+        p.close()
+
+
+def _dur(s: float) -> str:
+    s = int(round(s))
+    if s < 60:
+        return f"{s}s"
+    if s < 3600:
+        return f"{s // 60}m{s % 60:02d}s"
+    return f"{s // 3600}h{s % 3600 // 60:02d}m"
