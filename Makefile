@@ -17,7 +17,7 @@ BIN := $(VENV)/bin
 # PLOT_ARGS go to `llmhrl plot` (e.g. --episodes 5 for the prior's measured accuracy)
 PRIOR ?=
 ARGS ?=
-PLOT_ARGS ?=
+PLOT_ARGS ?= $(if $(FAST),--episodes 5,)
 SUFFIX := $(if $(FAST),_fast,)
 # one sweep preset per figure of the paper: every conf/experiment/fig_*.yaml but the _fast twins
 FIGS ?= $(sort $(patsubst $(ROOT)conf/experiment/%.yaml,%,$(filter-out %_fast.yaml,$(wildcard $(ROOT)conf/experiment/fig_*.yaml))))

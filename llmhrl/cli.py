@@ -49,7 +49,7 @@ def train(ctx: typer.Context) -> None:
     Examples: llmhrl train env=minigrid task=key_corridor_v1 method=llmxhrl;
     llmhrl train -m seed=0,1,2 method=llmxhrl,vanilla
     """
-    from llmhrl.runner.train import main
+    from llmhrl.runner.entry import main
 
     sys.argv = ["llmhrl train", *ctx.args]
     main()

@@ -1,12 +1,15 @@
 # @package _global_
-# A few-minute version of fig_crafter for a quick look (tiny budgets, 2 seeds): FAST=1.
+# A quick version of fig_crafter (a first look, nothing learns yet): tiny budgets, 2 seeds, 8 envs
+# per learner instead of 16 (generating Crafter worlds is most of a tiny run): FAST=1.
 defaults:
   - fig_crafter
 train:
-  env_steps: 8000
+  env_steps: 3000
   checkpoint_every: 20
+learner:
+  num_envs: 8
 eval:
-  episodes: 20
+  episodes: 10
 hydra:
   sweeper:
     params:

@@ -1,12 +1,12 @@
 # @package _global_
-# A few-minute version of fig_minigrid for a quick look (tiny budgets, 2 seeds): FAST=1.
+# A quick version of fig_minigrid (a first look, nothing learns yet): tiny budgets, 2 seeds: FAST=1.
 defaults:
   - fig_minigrid
 train:
-  env_steps: 12000
+  env_steps: 6000
   checkpoint_every: 20
 eval:
-  episodes: 20
+  episodes: 10
 hydra:
   sweeper:
     params:

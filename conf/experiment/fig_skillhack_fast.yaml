@@ -1,12 +1,16 @@
 # @package _global_
-# A few-minute version of fig_skillhack for a quick look (tiny budgets, 2 seeds): FAST=1.
+# A quick version of fig_skillhack (a first look, nothing learns yet): tiny budgets, 2 seeds, one
+# IMPALA actor of 2 envs (starting NetHack environments is most of a tiny run): FAST=1.
 defaults:
   - fig_skillhack
 train:
-  env_steps: 8000
+  env_steps: 3000
   checkpoint_every: 20
 eval:
-  episodes: 20
+  episodes: 10
+learner:
+  num_actors: 1
+  num_envs: 2
 hydra:
   sweeper:
     params:

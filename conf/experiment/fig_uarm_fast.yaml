@@ -1,9 +1,9 @@
 # @package _global_
-# A few-minute version of fig_uarm for a quick look (a tenth of the episode budgets, 3 seeds): FAST=1.
+# A quick version of fig_uarm (a first look): a tenth of the episode budgets, 3 seeds: FAST=1.
 defaults:
   - fig_uarm
 eval:
-  episodes: 20
+  episodes: 10
 hydra:
   sweeper:
     params:

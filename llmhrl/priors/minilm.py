@@ -27,19 +27,9 @@ import numpy as np
 
 from llmhrl.priors.base import PriorProvider, PriorQuery
 from llmhrl.priors.logs import quiet_hf
+from llmhrl.priors.prompts import skill_phrase
 
-VERB_PHRASES = {"goto": "go to the", "pick": "pick up the", "unlock": "unlock the", "open": "open the"}
 _NEGATION = re.compile(r"^(avoid|do not|don't|never)\b")
-
-
-def skill_phrase(description: str) -> str:
-    """``pick:green:key`` -> ``pick up the green key``."""
-    parts = description.split(":")
-    if len(parts) == 1:
-        return f"{parts[0]} the carried object"
-    verb, *rest = parts
-    return f"{VERB_PHRASES.get(verb, verb)} {' '.join(rest)}"
-
 
 _COORDINATED = re.compile(r"^(?:the |a )?((?:\w+(?:, | and | or ))+\w+) (\w+?)s?$")
 

@@ -22,6 +22,29 @@ from dataclasses import dataclass
 TEMPLATE_VERSION = "paper-v2"
 
 
+VERB_PHRASES = {"goto": "go to the", "pick": "pick up the", "unlock": "unlock the", "open": "open the"}
+
+
+def skill_phrase(description: str) -> str:
+    """``pick:green:key`` -> ``pick up the green key`` (MiniGrid's skills as English phrases)."""
+    parts = description.split(":")
+    if len(parts) == 1:
+        return f"{parts[0]} the carried object"
+    verb, *rest = parts
+    return f"{VERB_PHRASES.get(verb, verb)} {' '.join(rest)}"
+
+
+SKILL_TEXTS = {"paper": lambda s: s, "phrase": skill_phrase}
+
+
+def skill_text(style: str):
+    """How a skill is written in the questions and in ``So far:``: ``paper`` (the paper's
+    ``pick:green:key``) or ``phrase`` ("pick up the green key")."""
+    if style not in SKILL_TEXTS:
+        raise ValueError(f"skill_text must be one of {', '.join(SKILL_TEXTS)}, got {style!r}")
+    return SKILL_TEXTS[style]
+
+
 def context(goal: str, traj: str, state: str = "") -> str:
     """``Goal:`` / ``So far:`` lines, and ``Observation:`` where the env captions its state."""
     lines = f"Goal: {goal}\nSo far: {traj}"
@@ -61,6 +84,14 @@ class PromptSet:
                          for e in cfg["examples"])
         return cls(str(cfg["preamble"]), examples, str(cfg["batched_instruction"]),
                    int(cfg.get("listed_skills", 5)))
+
+    def with_skill_text(self, fn) -> PromptSet:
+        """The same prompts with every skill of the examples (asked and done) written by ``fn``."""
+        def traj(t: str) -> str:
+            return ", ".join(fn(x) for x in t.split(", ")) if t else t
+
+        examples = tuple(Example(e.goal, traj(e.traj), fn(e.skill), e.answer, e.state) for e in self.examples)
+        return PromptSet(self.preamble, examples, self.batched_instruction, self.listed_skills)
 
     def header(self, skills: Sequence[str]) -> str:
         listed = ", ".join(f'"{s}"' for s in skills[: self.listed_skills])

@@ -75,6 +75,23 @@ def check(cfg: DictConfig) -> None:
         raise ConfigError(f"method={cfg.method.name} needs a prior; pass e.g. prior=minilm or prior=simulated")
     if cfg.method.use_prior and cfg.prior.get("preflight", False):
         check_prior_access(cfg)  # a missing key fails here, before anything is built
+    if cfg.method.use_prior and cfg.prior.name == "smollm":
+        from pathlib import Path
+
+        from llmhrl.priors.prompts import skill_text
+        from llmhrl.priors.smollm import resolve_device, shipped_model
+
+        try:  # the model file, the device and the prompt variant, before anything is built
+            if cfg.prior.path is None:
+                shipped_model()
+            elif not Path(str(cfg.prior.path)).expanduser().exists():
+                raise FileNotFoundError(f"prior.path={cfg.prior.path} does not exist (a GGUF file or a "
+                                        f"transformers model directory)")
+            resolve_device(str(cfg.prior.device))
+            skill_text(cfg.prior.get("skill_text") or OmegaConf.select(cfg, "env.prompt.skill_text",
+                                                                       default="paper"))
+        except (FileNotFoundError, ValueError) as e:
+            raise ConfigError(str(e)) from None
 
 
 def option_env(cfg: DictConfig, shaped: bool = True) -> OptionEnv:
@@ -92,7 +109,7 @@ def option_env(cfg: DictConfig, shaped: bool = True) -> OptionEnv:
 
 
 LLM_PRIORS = ("openai", "litellm", "local", "replay")
-PRIORS = ("minilm", "simulated", "hf", *LLM_PRIORS)
+PRIORS = ("smollm", "minilm", "simulated", "hf", *LLM_PRIORS)
 
 
 def prior_provider(cfg: DictConfig, preflight: bool | None = None) -> PriorProvider:
@@ -107,6 +124,8 @@ def prior_provider(cfg: DictConfig, preflight: bool | None = None) -> PriorProvi
         from llmhrl.priors.simulated import SimulatedPrior
 
         return SimulatedPrior(error_rate=cfg.prior.error_rate, seed=cfg.prior.seed)
+    if name == "smollm":
+        return smollm_prior(cfg)
     if name == "hf":
         from llmhrl.priors.hf import HFPrior
 
@@ -115,6 +134,26 @@ def prior_provider(cfg: DictConfig, preflight: bool | None = None) -> PriorProvi
     if name in LLM_PRIORS:
         return llm_prior(cfg, cfg.prior.preflight if preflight is None else preflight)
     raise ConfigError(f"unknown prior {name!r}; choose one of {', '.join(PRIORS)}")
+
+
+def smollm_prior(cfg: DictConfig) -> PriorProvider:
+    """A local generative LLM (the shipped SmolLM2-135M-Instruct, or prior.path), its answers
+    through the shared disk cache."""
+    from llmhrl.priors.cache import CacheError, ResponseCache, default_dir
+    from llmhrl.priors.prompts import skill_text
+    from llmhrl.priors.smollm import SmolLMPrior
+
+    p = cfg.prior
+    style = p.get("skill_text") or OmegaConf.select(cfg, "env.prompt.skill_text", default="paper")
+    threads = p.get("threads") or OmegaConf.select(cfg, "train.torch_threads")
+    try:
+        fn = skill_text(style)
+        cache = ResponseCache(default_dir(p.cache_dir), p.cache_size_gb) if p.cache else None
+        return SmolLMPrior(_prompts(cfg).with_skill_text(fn), path=p.path, soft=p.soft, dtype=p.dtype,
+                           device=p.device, threads=threads if isinstance(threads, int) else None,
+                           batch_size=p.batch_size, calibrate=p.calibrate, skill_text=fn, cache=cache)
+    except (CacheError, FileNotFoundError, ValueError) as e:
+        raise ConfigError(str(e)) from None
 
 
 def _prompts(cfg: DictConfig):

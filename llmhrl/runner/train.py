@@ -13,7 +13,6 @@ import pickle
 import time
 from pathlib import Path
 
-import hydra
 import numpy as np
 import torch
 from hydra.core.hydra_config import HydraConfig
@@ -22,11 +21,10 @@ from omegaconf import DictConfig, OmegaConf
 from llmhrl.learners.schedules import lambda_at
 from llmhrl.priors.llm import PriorUnavailable
 from llmhrl.runner import build, resolvers  # noqa: F401  (config resolvers)
+from llmhrl.runner.entry import CONF_DIR  # noqa: F401  (re-exported: tests and tools compose with it)
 from llmhrl.runner.evaluate import evaluate, evaluate_fixed
 from llmhrl.runner.loggers import make_logger
 from llmhrl.runner.progress import Progress
-
-CONF_DIR = str(Path(__file__).resolve().parents[2] / "conf")
 
 
 def run_dir() -> Path:
@@ -230,10 +228,3 @@ def trim_metrics(path: Path, keep: int) -> None:
         return
     lines = path.read_text().splitlines()[:keep]
     path.write_text("".join(line + "\n" for line in lines))
-
-
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="config")
-def main(cfg: DictConfig) -> float:
-    result = train(cfg, run_dir())
-    print(json.dumps({k: result[k] for k in ("task", "method", "seed", "success_rate", "env_steps")}))
-    return result["success_rate"]

@@ -1,0 +1,24 @@
+"""The Hydra entry point of ``llmhrl train``, kept light: composing the config, launching a
+sweep's jobs or failing on a bad override needs Hydra and the config resolvers only, so torch and
+the learners are imported by the job that trains (in a sweep, by each worker), not before."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import hydra
+from omegaconf import DictConfig
+
+from llmhrl.runner import resolvers  # noqa: F401  (the config's resolvers, needed to compose it)
+
+CONF_DIR = str(Path(__file__).resolve().parents[2] / "conf")
+
+
+@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="config")
+def main(cfg: DictConfig) -> float:
+    from llmhrl.runner.train import run_dir, train
+
+    result = train(cfg, run_dir())
+    print(json.dumps({k: result[k] for k in ("task", "method", "seed", "success_rate", "env_steps")}))
+    return result["success_rate"]

@@ -1,0 +1,278 @@
+"""The README is tested: every ``llmhrl`` and ``make`` command in its fenced ``bash`` blocks (and
+in docs/, where there are any) runs as a user would type it, in document order in one working
+directory, in a tiny form: the same command with overrides appended that shrink budgets, seeds
+and episodes (how TorchRL's CI runs every sota-implementation).
+
+A command that needs what CI lacks (an API key, a robot, a cluster) is in ``NEEDS`` with the
+reason; each such entry is checked to still fail with its documented clear error, and where a
+stand-in exists (the loopback LLM server, a local Ray, submitit's local executor) the command also
+runs against it.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.llm_server import FakeLLMServer
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))] if (ROOT / "docs").exists() \
+    else [ROOT / "README.md"]
+BIN = Path(sys.executable).parent
+
+# appended to every documented `llmhrl train` (a key the command already sets is replaced)
+TINY_TRAIN = {
+    "train.env_steps": "300", "eval.episodes": "2", "train.checkpoint_every": "1",
+    "++learner.num_envs": "2", "++learner.rollout_len": "8", "++learner.minibatch_size": "16",
+    "++learner.epochs": "1", "++learner.num_actors": "1", "train.torch_threads": "1",
+}
+TINY_EPISODES = {"train.episodes": "4"}  # the tabular uArm runs (learner=qlearning)
+TINY_SWEEP = {"seed": "0", "hydra.launcher.n_jobs": "2"}  # a sweep: one seed, both cores
+TINY_PRETRAIN = {
+    "skills.pretrain.env_steps": "512", "skills.pretrain.steps": "{}", "skills.pretrain.finetune.types": "[]",
+    "skills.pretrain.learner.num_envs": "2", "skills.pretrain.learner.rollout_len": "64",
+    "skills.pretrain.learner.minibatch_size": "128", "skills.pretrain.learner.epochs": "1",
+    "skills.pretrain.eval_episodes": "2", "skills.pretrain.crafter.env_steps": "256",
+    "skills.pretrain.crafter.steps": "{}", "skills.pretrain.crafter.eval_episodes": "2",
+    "train.torch_threads": "1",
+}
+TINY_OPTIONS = {  # Typer options of the other commands
+    "eval": ["--episodes", "2"], "plot": ["--episodes", "2"], "bench": ["--steps", "300"],
+    "prior inspect": ["--episodes", "2"], "skills eval": ["--episodes", "2"],
+}
+LOOPBACK_KEY = "sk-loopback-not-a-real-key"
+
+# Commands that need what CI lacks: the reason, and what the test does instead. Each entry must
+# still match a documented command (test_needs_list_is_current), and each is checked to fail
+# with its documented clear error where it is run for real (test_needs_fail_clearly).
+NEEDS = {
+    "make install": "sets up the environment CI is running in (.ci/run runs it first)",
+    "make test": "the test suite itself (.ci/run runs it)",
+    "prior=openai": "OPENAI_API_KEY: run against the loopback LLM server with a dummy key; "
+                    "without a key it fails naming the variable",
+    "RAY_ADDRESS=": "a Ray cluster: the same sweep runs on a local Ray (RAY_ADDRESS unset), two jobs",
+    "hydra/launcher=slurm": "Slurm: the same sweep runs through submitit_local (the plugin Slurm uses, "
+                            "with local processes), two jobs, then again to check that it resumes",
+    "robot run": "a uArm on a serial port: fails naming the port it could not open",
+    "PRIOR=replay": "a recording of the full figure sweeps: the same Makefile path runs with "
+                    "PRIOR=local against the loopback server (fig_uarm, FAST=1)",
+}
+
+
+def documented_commands() -> list[tuple[str, str]]:
+    """(doc name, command) for every llmhrl / make command of the docs' fenced bash blocks."""
+    out = []
+    for doc in DOCS:
+        block = None
+        for line in doc.read_text().splitlines():
+            if block is None:
+                if line.strip().startswith("```bash"):
+                    block = []
+                continue
+            if line.strip().startswith("```"):
+                text = "\n".join(block).replace("\\\n", " ")
+                for raw in text.splitlines():
+                    for cmd in _split(raw):
+                        out.append((doc.name, cmd))
+                block = None
+                continue
+            block.append(line)
+    return out
+
+
+def _split(raw: str) -> list[str]:
+    """One shell line -> its commands (``a && b``), comments and the venv prefix dropped."""
+    line = re.split(r"\s+#\s", " " + raw, maxsplit=1)[0].strip()
+    if not line or line.startswith("#"):
+        return []
+    cmds = [c.strip().replace(".venv/bin/", "") for c in line.split("&&")]
+    return [c for c in cmds if re.match(r"^(\w+=\S+\s+)*(llmhrl|make)\b", c)]
+
+
+def with_overrides(args: list[str], overrides: dict[str, str]) -> list[str]:
+    """Set ``key=value`` overrides: replace the command's own value of a key, else append."""
+    args = list(args)
+    for key, value in overrides.items():
+        bare = key.lstrip("+")
+        for i, a in enumerate(args):
+            if re.match(rf"^\+*{re.escape(bare)}=", a):
+                args[i] = f"{a.split('=', 1)[0]}={value}"
+                break
+        else:
+            args.append(f"{key}={value}")
+    return args
+
+
+class Workdir:
+    """The shared directory the documented commands run in, one after another, with the
+    loopback LLM server and the shared cache that the LLM-prior commands use."""
+
+    def __init__(self, path: Path, server: FakeLLMServer):
+        self.path, self.server = path, server
+        self.env = {**os.environ, "LLMHRL_CACHE_DIR": str(path / "cache"), "WANDB_MODE": "disabled",
+                    "OPENAI_API_KEY": LOOPBACK_KEY}
+        self.env.pop("RAY_ADDRESS", None)
+
+    def run(self, argv: list[str], env: dict | None = None, timeout: int = 900):
+        return subprocess.run(argv, cwd=self.path, capture_output=True, text=True, timeout=timeout,
+                              env=env or self.env)
+
+
+def tiny(cmd: str, wd: Workdir) -> list[list[str]]:
+    """The tiny form(s) of a documented command, as argv lists run in ``wd``."""
+    words = shlex.split(cmd)
+    env_vars = {}
+    while words and re.match(r"^\w+=", words[0]):
+        k, v = words.pop(0).split("=", 1)
+        env_vars[k] = v
+    prog, args = words[0], words[1:]
+    if prog == "make":
+        return [_tiny_make(args, wd)]
+    url = wd.server.url
+    args = [a.replace("<date>", _latest_dated_sweep(wd)).replace("NAME", "rule-model")
+            .replace("DIR", str(ROOT / "llmhrl/skills/weights/minigrid")) for a in args]
+    if any(a in ("prior=local", "prior=openai") for a in args):
+        args = with_overrides(args, {"prior.api_base": url})
+    if args[0] == "train" and "prior=replay" in args and not any(a.startswith("prior.model=") for a in args):
+        # the recording holds several models' answers (the local and openai runs above): replay
+        # the local run's, whose tiny run (seed 0, same budget) asked every prompt seed 0 asks
+        args = with_overrides(args, {"prior.model": _documented_local_model()})
+    if args[0] == "train":
+        args = with_overrides(args, TINY_TRAIN)
+        if "learner=qlearning" in args or "env=uarm" in args:
+            args = with_overrides(args, TINY_EPISODES)
+        if "-m" in args or "--multirun" in args:
+            args = with_overrides(args, TINY_SWEEP)
+            if "hydra/launcher=ray_cluster" in args:  # a local Ray, two jobs
+                args = with_overrides(args, {"task": "unlock_reach", "method": "vanilla,oracle",
+                                             "+hydra.launcher.ray.init.num_cpus": "2"})
+                args.remove("hydra.launcher.n_jobs=2")
+            if "hydra/launcher=slurm" in args:  # the same plugin's local executor, two jobs
+                args = [a for a in args if not a.startswith("hydra.launcher.partition=")
+                        and a != "hydra.launcher.n_jobs=2"]
+                args[args.index("hydra/launcher=slurm")] = "hydra/launcher=submitit_local"
+                args = with_overrides(args, {"task": "unlock_reach", "method": "vanilla,oracle"})
+                return [[str(BIN / "llmhrl"), *args]] * 2  # the second finds both finished
+    elif args[:2] == ["skills", "pretrain"]:
+        args = with_overrides(args, TINY_PRETRAIN)
+    elif args[:2] == ["prior", "warm"]:
+        args = [*args, "--max-goals", "1"]
+    else:
+        key = " ".join(args[:2]) if args[:2] in (["prior", "inspect"], ["skills", "eval"]) else args[0]
+        args = [*args, *TINY_OPTIONS.get(key, [])]
+    return [[str(BIN / "llmhrl"), *args]]
+
+
+def _tiny_make(args: list[str], wd: Workdir) -> list[str]:
+    target = args[0]
+    sweep = " ".join(f"{k}={v}" for k, v in {**TINY_TRAIN, **TINY_SWEEP}.items())
+    if target == "pretrain-skills":
+        extra = ["SHIP=" + str(wd.path / "shipped"),
+                 "ARGS=" + " ".join(f"{k}={v}" for k, v in TINY_PRETRAIN.items())]
+    else:
+        extra = [f"ARGS={sweep}", "PLOT_ARGS=--episodes 2"]
+    user = [a for a in args[1:] if not a.startswith("ARGS=")]
+    if any(a == "PRIOR=replay" for a in user):  # NEEDS: the PRIOR path, against the loopback server
+        user = ["PRIOR=local", "FIGS=fig_uarm", "FAST=1"]
+        extra[0] += f" prior.api_base={wd.server.url} prior.model=rule-model prior.mode=batched"
+    return ["make", "-f", str(ROOT / "Makefile"), f"VENV={Path(sys.executable).parents[1]}", target,
+            *user, *extra]
+
+
+def _documented_local_model() -> str:
+    for _, c in COMMANDS:
+        m = re.search(r"prior=local .*prior\.model=(\S+)", c)
+        if m and m.group(1) != "NAME":
+            return m.group(1)
+    raise AssertionError("no documented prior=local run with a model name")
+
+
+def _latest_dated_sweep(wd: Workdir) -> str:
+    dated = sorted(p for p in (wd.path / "multirun").glob("20*") if p.is_dir())
+    return dated[-1].name if dated else "NO_DATED_SWEEP_YET"
+
+
+SKIPPED = ("make install", "make test")
+# documented commands that must fail here, and the clear error they must fail with
+MUST_FAIL = {"robot run": "cannot open the arm's serial port /dev/ttyACM0"}
+
+
+def _check_after(cmd: str, wd: Workdir) -> None:
+    """What a command must have left behind, beyond exiting 0."""
+    if "prior export" in cmd:
+        assert (wd.path / "answers.jsonl").stat().st_size > 0
+    if "prior=replay" in cmd and "-m" in cmd.split():
+        import json
+
+        rows = [json.loads(p.read_text().splitlines()[-1]) for p in sorted(wd.path.glob(
+            "multirun/*/*/metrics.jsonl")) if "replay" in json.loads(p.read_text().splitlines()[-1])["prior"]]
+        assert rows and all(r["prior_live_calls"] == 0 for r in rows)
+    if "hydra/launcher=slurm" in cmd:  # what Slurm would receive: pickled jobs, one run dir each
+        sweeps = sorted((wd.path / "multirun").glob("fig_minigrid"))
+        assert sweeps and list(sweeps[0].rglob("*_submitted.pkl")), "no pickled submitit job"
+
+
+COMMANDS = documented_commands()
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory):
+    with FakeLLMServer() as server:
+        yield Workdir(tmp_path_factory.mktemp("readme"), server)
+
+
+def test_the_docs_have_commands():
+    assert len(COMMANDS) >= 10 and any(c.startswith("llmhrl train") for _, c in COMMANDS)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("doc,cmd", COMMANDS, ids=[f"{d}:{c[:70]}" for d, c in COMMANDS])
+def test_documented_command_runs_in_tiny_form(doc, cmd, workdir):
+    if cmd in SKIPPED:
+        pytest.skip(NEEDS[cmd])
+    for argv in tiny(cmd, workdir):
+        r = workdir.run(argv)
+        fail = next((msg for key, msg in MUST_FAIL.items() if key in cmd), None)
+        if fail:
+            assert r.returncode != 0 and fail in r.stdout + r.stderr, r.stderr[-2000:]
+            continue
+        assert r.returncode == 0, f"{cmd}\n-> {shlex.join(argv)}\n{r.stdout[-2000:]}\n{r.stderr[-4000:]}"
+    _check_after(cmd, workdir)
+
+
+def test_needs_list_is_current():
+    """Every entry of NEEDS still names a documented command: the list stays short and true."""
+    documented = " \n ".join(c for _, c in COMMANDS)
+    assert [k for k in NEEDS if k not in documented] == []
+
+
+@pytest.mark.slow
+def test_needs_fail_clearly(workdir):
+    """Without what they need, these commands fail at once with the documented clear error."""
+    no_key = {k: v for k, v in workdir.env.items() if k != "OPENAI_API_KEY"}
+    for cmd in [c for _, c in COMMANDS if "prior=openai" in c]:
+        argv = [a for a in tiny(cmd, workdir)[0] if not a.startswith("prior.api_base=")]
+        r = workdir.run(argv, env=no_key, timeout=120)
+        assert r.returncode != 0 and "export OPENAI_API_KEY" in r.stdout + r.stderr, (cmd, r.stderr[-2000:])
+
+
+@pytest.mark.slow
+def test_fast_figures_write_every_presets_png_pdf_and_table(workdir):
+    """``make reproduce-figures FAST=1`` in its tiny form: every figure preset's _fast twin, both
+    priors, every plot."""
+    argv = _tiny_make(["reproduce-figures", "FAST=1"], workdir)
+    r = workdir.run(argv)
+    assert r.returncode == 0, r.stderr[-4000:]
+    presets = sorted(p.stem for p in (ROOT / "conf/experiment").glob("fig_*_fast.yaml"))
+    assert presets
+    for preset in presets:
+        out = workdir.path / "figures" / preset
+        for ext in ("png", "pdf", "md"):
+            assert list(out.rglob(f"*.{ext}")), f"{preset}: no .{ext} in {out}"
