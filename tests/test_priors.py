@@ -78,4 +78,4 @@ def test_minilm_reads_goal_progress():
     assert SKILLS[int(F0.argmax())] == "pick:blue:key"
     F2 = p.answer(PriorQuery(goal, "pick:blue:key, unlock:blue:door", SKILLS))
     assert SKILLS[int(F2.argmax())] == "goto:red:box"
-    assert F0.sum() == 1 and p.is_language_model
+    assert F0.sum() == 1 and not p.is_language_model  # a goal parser, not an LLM answering

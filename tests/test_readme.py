@@ -35,12 +35,25 @@ TINY_TRAIN = {
 }
 TINY_EPISODES = {"train.episodes": "4"}  # the tabular uArm runs (learner=qlearning)
 TINY_SWEEP = {"seed": "0", "hydra.launcher.n_jobs": "2"}  # a sweep: one seed, both cores
+def _per_type_budgets(size: int) -> dict[str, str]:
+    """Every per-type budget of conf/skills/learned.yaml set to ``size`` (a mapping override
+    merges into the configured one, so each type is named)."""
+    import yaml
+
+    pre = yaml.safe_load((ROOT / "conf/skills/learned.yaml").read_text())["pretrain"]
+    out = {}
+    for key, sub in (("skills.pretrain.steps", pre), ("skills.pretrain.crafter.steps", pre["crafter"])):
+        for t in sub.get("steps") or {}:
+            out[f"{key}.{t}"] = str(size)
+    return out
+
+
 TINY_PRETRAIN = {
-    "skills.pretrain.env_steps": "512", "skills.pretrain.steps": "{}", "skills.pretrain.finetune.types": "[]",
+    "skills.pretrain.env_steps": "512", **_per_type_budgets(256), "skills.pretrain.finetune.types": "[]",
     "skills.pretrain.learner.num_envs": "2", "skills.pretrain.learner.rollout_len": "64",
     "skills.pretrain.learner.minibatch_size": "128", "skills.pretrain.learner.epochs": "1",
     "skills.pretrain.eval_episodes": "2", "skills.pretrain.crafter.env_steps": "256",
-    "skills.pretrain.crafter.steps": "{}", "skills.pretrain.crafter.eval_episodes": "2",
+    "skills.pretrain.crafter.eval_episodes": "2",
     "train.torch_threads": "1",
 }
 TINY_OPTIONS = {  # Typer options of the other commands

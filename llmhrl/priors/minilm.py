@@ -1,6 +1,8 @@
-"""An offline language-model prior: all-MiniLM-L6-v2, shipped inside a PyPI wheel.
+"""A goal parser over sentence embeddings (all-MiniLM-L6-v2, shipped inside a PyPI wheel).
 
-A sentence-embedding model cannot answer a yes/no question directly, and raw similarity between
+**Not a language model answering the question**: hand-written rules read the goal, and a
+sentence-embedding model matches its clauses with the skills. A sentence-embedding model cannot
+answer a yes/no question directly, and raw similarity between
 the whole question and a skill ranks the skills already done first. This provider uses the
 model for the language understanding it can do, with no task knowledge:
 
@@ -77,6 +79,7 @@ class MiniLMPrior(PriorProvider):
     """Clause-progress reading of the goal with a sentence-embedding model (see module doc)."""
 
     name = "minilm(all-MiniLM-L6-v2)"
+    is_language_model = False  # a parser over embeddings: results must not read as an LLM's
 
     def __init__(self, done_rank: int = 2, constraint_threshold: float = 0.75,
                  yes_margin: float = 0.05):

@@ -90,8 +90,46 @@ def resolve_device(device: str) -> str:
     return device
 
 
+def converted_dir(path: Path) -> Path:
+    """Where a GGUF file's dequantized copy is kept (``$LLMHRL_MODEL_CACHE``, else the user's
+    cache dir), named by the file's hash: dequantizing takes about 20 s, reading the copy 2."""
+    root = os.environ.get("LLMHRL_MODEL_CACHE")
+    if not root:
+        import platformdirs
+
+        root = Path(platformdirs.user_cache_dir("llmhrl")) / "models"
+    return Path(root) / f"{path.stem}-{file_hash(str(path))}"
+
+
+def _from_gguf(path: Path):
+    """Read a GGUF file with transformers and keep a dequantized copy for the next process."""
+    import transformers.modeling_gguf_pytorch_utils as gguf_utils
+    from safetensors.torch import save_model
+    from transformers import AutoModelForCausalLM, AutoTokenizer
+
+    gguf_utils.tqdm = lambda it, **kw: it  # its per-tensor bar would flood non-interactive logs
+    where = str(path.parent)
+    tok = AutoTokenizer.from_pretrained(where, gguf_file=path.name, local_files_only=True)
+    model = AutoModelForCausalLM.from_pretrained(where, gguf_file=path.name, local_files_only=True)
+    out = converted_dir(path)
+    try:
+        tmp = out.with_name(out.name + f".tmp{os.getpid()}")
+        tmp.mkdir(parents=True, exist_ok=True)
+        tok.save_pretrained(tmp)
+        config = model.config
+        if hasattr(config, "quantization_config"):
+            del config.quantization_config
+        config.save_pretrained(tmp)
+        save_model(model, str(tmp / "model.safetensors"))
+        if not out.exists():
+            tmp.rename(out)
+    except OSError:  # a read-only cache: the next process converts again
+        pass
+    return tok, model
+
+
 @functools.lru_cache(maxsize=2)
-def load(path: str, dtype: str = "bfloat16", device: str = "cpu"):
+def load(path: str, dtype: str = "float32", device: str = "cpu"):
     """(tokenizer, model) of a GGUF file or a model directory, once per process."""
     import torch
     from transformers import AutoModelForCausalLM, AutoTokenizer
@@ -99,11 +137,13 @@ def load(path: str, dtype: str = "bfloat16", device: str = "cpu"):
     os.environ.setdefault("HF_HUB_OFFLINE", "1")
     quiet_hf()
     p = Path(path)
-    kw = {"gguf_file": p.name} if p.is_file() else {}
-    where = str(p.parent if p.is_file() else p)
     try:
-        tok = AutoTokenizer.from_pretrained(where, local_files_only=True, **kw)
-        model = AutoModelForCausalLM.from_pretrained(where, local_files_only=True, **kw)
+        if p.is_file() and not (converted_dir(p) / "model.safetensors").exists():
+            tok, model = _from_gguf(p)
+        else:
+            where = str(converted_dir(p) if p.is_file() else p)
+            tok = AutoTokenizer.from_pretrained(where, local_files_only=True)
+            model = AutoModelForCausalLM.from_pretrained(where, local_files_only=True)
     except ImportError as e:
         raise RuntimeError(f"reading {p.name} needs the packages gguf and accelerate ({e}); "
                            f"pip install -e . installs them") from None
@@ -134,7 +174,8 @@ class Scorer:
         head = model.get_output_embeddings().weight
         self._head = head[self.yes_ids + self.no_ids].detach()  # only the answer words' rows
         self._prefix: dict[str, tuple] = {}
-        self.unsplit = 0
+        self.unsplit = 0  # prompts scored whole (their tokens are not their parts' tokens)
+        self.tokens = 0  # tokens run through the model
         self._torch = torch
         bos = tokenizer("", add_special_tokens=True)["input_ids"]
         self._bos = list(bos)
@@ -142,18 +183,16 @@ class Scorer:
     def _ids(self, text: str) -> list[int]:
         return self.tok(text, add_special_tokens=False)["input_ids"]
 
-    def _forward(self, ids, past=None):
-        """Hidden states of ``ids`` [B, L] on top of ``past`` (a list of per-layer (k, v))."""
+    def _forward(self, ids, past=None, **kw):
+        """Hidden states of ``ids`` [1, L] on top of ``past`` (a list of per-layer (k, v))."""
         from transformers import DynamicCache
 
         cache = DynamicCache()
         if past is not None:
-            b = ids.shape[0]
             for i, (k, v) in enumerate(past):
-                cache.update(k.expand(b, -1, -1, -1), v.expand(b, -1, -1, -1), i)
-        out = self.model.model(input_ids=ids, past_key_values=cache, use_cache=True)
-        kv = [(layer.keys, layer.values) for layer in out.past_key_values.layers] if hasattr(
-            out.past_key_values, "layers") else [(k, v) for k, v in out.past_key_values]
+                cache.update(k, v, i)
+        out = self.model.model(input_ids=ids, cache=cache, use_cache=True, **kw)
+        kv = [(layer.keys, layer.values) for layer in out.cache.layers]
         return out.last_hidden_state, kv
 
     def _answer_logits(self, hidden):
@@ -177,7 +216,14 @@ class Scorer:
         return np.array(out)
 
     def fast(self, fixed: str, middle: str, remainders: Sequence[str]) -> np.ndarray:
-        """P(yes) of the prompts ``fixed + middle + r`` for every r of ``remainders``."""
+        """P(yes) of the prompts ``fixed + middle + r`` for every r of ``remainders``.
+
+        ``fixed`` is encoded once (its key/value cache kept). ``middle`` and all remainders go
+        through the model in one pass, packed as a token tree: the middle is the trunk, each
+        remainder a path below it, and remainders that begin with the same tokens share them
+        (``pick:green:`` is encoded once for the key, the ball and the box). A custom attention
+        mask lets every token see the cached prefix and its own ancestors only, and positions
+        are depths in the tree, so each path is computed exactly as its full prompt would be."""
         torch = self._torch
         with torch.inference_mode():
             if fixed not in self._prefix:
@@ -186,31 +232,53 @@ class Scorer:
                 self._prefix = {fixed: (ids, kv)}  # one env's prompt at a time
             fixed_ids, kv = self._prefix[fixed]
             mid_ids = self._ids(middle)
-            _, kv_mid = self._forward(torch.tensor([mid_ids], device=self.device), kv)
-            rem_ids = [self._ids(r) for r in remainders]
-            result = np.empty(len(remainders))
-            whole = []
-            for i, (r, ids) in enumerate(zip(remainders, rem_ids)):
-                # the tokens of the whole prompt must be those of its parts, else score it whole
-                if self._ids(fixed + middle + r) != self._ids(fixed) + mid_ids + ids:
-                    whole.append(i)
-            for start in range(0, len(remainders), self.batch_size):
-                rows = [i for i in range(start, min(start + self.batch_size, len(remainders)))
-                        if i not in whole]
-                if not rows:
-                    continue
-                n = max(len(rem_ids[i]) for i in rows)
-                pad = self.tok.pad_token_id if self.tok.pad_token_id is not None else 0
-                batch = torch.tensor([rem_ids[i] + [pad] * (n - len(rem_ids[i])) for i in rows],
-                                     device=self.device)
-                # right padding: a row's last real token attends to nothing after it
-                hidden, _ = self._forward(batch, kv_mid)
-                last = torch.tensor([len(rem_ids[i]) - 1 for i in rows], device=self.device)
-                result[rows] = self._answer_logits(hidden[torch.arange(len(rows)), last])
+            rem_ids = self.tok(list(remainders), add_special_tokens=False)["input_ids"]
+            result = np.full(len(remainders), np.nan)
+            # the tokens of a whole prompt must be those of its parts, else it is scored whole
+            wholes = self.tok([fixed + middle + r for r in remainders], add_special_tokens=False)["input_ids"]
+            whole = [i for i, w in enumerate(wholes) if w != fixed_ids[len(self._bos):] + mid_ids + rem_ids[i]]
+            split = [i for i in range(len(remainders)) if i not in whole]
+            for start in range(0, len(split), self.batch_size):
+                rows = split[start:start + self.batch_size]
+                result[rows] = self._tree(kv, len(fixed_ids), mid_ids, [rem_ids[i] for i in rows])
             if whole:
                 self.unsplit += len(whole)
                 result[whole] = self.full([fixed + middle + remainders[i] for i in whole])
         return result
+
+    def _tree(self, kv, n_prefix: int, trunk: list[int], paths: list[list[int]]) -> np.ndarray:
+        """One forward pass over ``trunk`` then every path of ``paths`` below it (see :meth:`fast`)."""
+        torch = self._torch
+        tokens, parent, depth, children = [], [], [], {}
+        node = -1
+        for t in trunk:  # the trunk: a chain
+            tokens.append(t), parent.append(node), depth.append(len(depth))
+            node = len(tokens) - 1
+        root, ends = node, []
+        for path in paths:
+            node = root
+            for t in path:
+                nxt = children.get((node, t))
+                if nxt is None:
+                    tokens.append(t), parent.append(node), depth.append(depth[node] + 1 if node >= 0 else 0)
+                    nxt = children[(node, t)] = len(tokens) - 1
+                node = nxt
+            ends.append(node)
+        q = len(tokens)
+        allowed = np.zeros((q, q), dtype=bool)
+        for i in range(q):  # ancestors-or-self: a parent comes before its children
+            if parent[i] >= 0:
+                allowed[i] = allowed[parent[i]]
+            allowed[i, i] = True
+        dtype = next(self.model.parameters()).dtype
+        mask = torch.zeros(1, 1, q, n_prefix + q, dtype=dtype, device=self.device)
+        mask[0, 0, :, n_prefix:] = torch.where(torch.from_numpy(allowed).to(self.device), 0.0,
+                                               torch.finfo(dtype).min).to(dtype)
+        self.tokens += q
+        ids = torch.tensor([tokens], device=self.device)
+        pos = torch.tensor([[n_prefix + d for d in depth]], device=self.device)
+        hidden, _ = self._forward(ids, kv, attention_mask=mask, position_ids=pos)
+        return self._answer_logits(hidden[0, ends])
 
 
 class SmolLMPrior(PriorProvider):
@@ -287,9 +355,10 @@ class SmolLMPrior(PriorProvider):
             self.stats.cache_hits += 1
             p = np.asarray(rec["response"]["p_yes"], dtype=np.float64)
         else:
+            before = self._scorer.tokens if self._scorer is not None else 0
             p = self.p_yes(query)
             self.stats.live_calls += 1
-            self.stats.prompt_tokens += 0
+            self.stats.prompt_tokens += self._scorer.tokens - before
             if self.cache is not None:
                 self.cache.set(key, {"key": key, "identity": self.identity,
                                      "prompt": context(query.goal, query.traj, query.state)

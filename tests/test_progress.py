@@ -1,0 +1,50 @@
+"""Progress of long runs: plain lines off a terminal (a bounded number), a bar on one."""
+
+import io
+
+from llmhrl.runner.progress import Progress
+
+
+class _Tty(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_plain_lines_every_5_percent_when_not_a_terminal():
+    out = io.StringIO()
+    p = Progress(150_000, desc="unlock_reach/llmxhrl/s0", stream=out, every_s=1e9)
+    for n in range(0, 150_001, 512):  # one update per PPO iteration's worth of steps
+        p.update_to(n, success="0.50", sps="1500")
+    p.update_to(150_000)
+    p.close()
+    lines = out.getvalue().splitlines()
+    assert 19 <= len(lines) <= 21, lines
+    assert "\r" not in out.getvalue()
+    assert lines[-1].startswith("unlock_reach/llmxhrl/s0: 150000/150000 steps (100%)")
+    assert "success 0.50" in lines[0] and "eta" in lines[0]
+
+
+def test_plain_lines_also_every_30_seconds(monkeypatch):
+    import llmhrl.runner.progress as progress
+
+    clock = {"t": 0.0}
+    monkeypatch.setattr(progress.time, "monotonic", lambda: clock["t"])
+    out = io.StringIO()
+    p = Progress(1_000_000, stream=out, every_s=30)
+    for n in range(1, 11):  # a slow run: 0.1% per minute
+        clock["t"] += 60
+        p.update_to(n * 1000)
+    assert len(out.getvalue().splitlines()) == 10
+
+
+def test_a_bar_on_a_terminal_and_nothing_when_disabled():
+    tty = _Tty()
+    p = Progress(1000, stream=tty)
+    p.update_to(500, success="0.1")
+    p.close()
+    assert "\r" in tty.getvalue()  # tqdm redraws in place
+    quiet = io.StringIO()
+    p = Progress(1000, stream=quiet, enabled=False)
+    p.update_to(1000)
+    p.close()
+    assert quiet.getvalue() == ""
