@@ -1,8 +1,6 @@
 """Baselines (shaped, oracle, saycan), experiment presets, launchers, figures and tables."""
 
 import json
-import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -72,15 +70,10 @@ def test_v1_oracle_reads_avoided_doors_from_the_goal():
 
 
 def _preset_task(experiment: str) -> str:
-    """A task of the preset's environment (a preset that overrides /env names it)."""
-    text = (Path(CONF_DIR) / "experiment" / f"{experiment}.yaml").read_text()
-    if "defaults:\n  - fig_crafter" in text or "override /env: crafter" in text:
-        return "make_wood_pickaxe"
-    if "defaults:\n  - fig_skillhack" in text or "override /env: skillhack" in text:
-        return "battle"
-    if "override /env: uarm" in text:
-        return "swap_blocks"
-    return "unlock_reach"
+    """A task of the preset's environment (the env its composed config selects)."""
+    env = make_cfg(f"experiment={experiment}").env.name
+    return {"minigrid": "unlock_reach", "crafter": "make_wood_pickaxe", "skillhack": "battle",
+            "uarm": "swap_blocks"}[env]
 
 
 @pytest.mark.parametrize("experiment", EXPERIMENTS)
@@ -104,16 +97,7 @@ def test_finished_sweep_is_skipped_when_rerun(tmp_path):
     assert {p: p.stat().st_mtime_ns for p in tmp_path.rglob("eval.json")} == stamps
 
 
-def test_local_ray_cluster_sweep(tmp_path):
-    pytest.importorskip("hydra_plugins.hydra_ray_launcher")
-    r = subprocess.run(
-        [sys.executable, "-m", "llmhrl.cli", "train", "-m", "hydra/launcher=ray_cluster",
-         "+hydra.launcher.ray.init.num_cpus=2", "seed=0,1", "method=vanilla", *TINY,
-         "train.env_steps=300", "eval.episodes=2", f"hydra.sweep.dir={tmp_path}"],
-        capture_output=True, text=True, timeout=600,
-        env={k: v for k, v in os.environ.items() if k != "RAY_ADDRESS"})  # a local Ray
-    assert r.returncode == 0, r.stderr[-3000:]
-    assert len(list(tmp_path.rglob("eval.json"))) == 2
+# The Ray launcher on a local Ray: tests/test_readme.py runs the README's cluster command that way.
 
 
 def _synthetic_run(root, task, method, seed, success, curve=None, prior="minilm(all-MiniLM-L6-v2)",

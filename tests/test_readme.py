@@ -132,8 +132,16 @@ class Workdir:
         self.env = {**os.environ, "LLMHRL_CACHE_DIR": str(path / "cache"), "WANDB_MODE": "disabled",
                     "OPENAI_API_KEY": LOOPBACK_KEY}
         self.env.pop("RAY_ADDRESS", None)
+        self.ran: dict[tuple, subprocess.CompletedProcess] = {}
 
     def run(self, argv: list[str], env: dict | None = None, timeout: int = 900):
+        key = (tuple(argv), env is None)
+        if key in self.ran and env is None:  # two documented commands with one tiny form
+            return self.ran[key]
+        r = self.ran[key] = self._run(argv, env, timeout)
+        return r
+
+    def _run(self, argv, env, timeout):
         return subprocess.run(argv, cwd=self.path, capture_output=True, text=True, timeout=timeout,
                               env=env or self.env)
 
@@ -175,8 +183,8 @@ def tiny(cmd: str, wd: Workdir) -> list[list[str]]:
                 return [[str(BIN / "llmhrl"), *args]] * 2  # the second finds both finished
     elif args[:2] == ["skills", "pretrain"]:
         args = with_overrides(args, TINY_PRETRAIN)
-    elif args[:2] == ["prior", "warm"]:
-        args = [*args, "--max-goals", "1"]
+    elif args[:2] == ["prior", "warm"]:  # one goal, one request per context
+        args = with_overrides(args, {"prior.mode": "batched"}) + ["--max-goals", "1"]
     else:
         key = " ".join(args[:2]) if args[:2] in (["prior", "inspect"], ["skills", "eval"]) else args[0]
         args = [*args, *TINY_OPTIONS.get(key, [])]
@@ -192,6 +200,8 @@ def _tiny_make(args: list[str], wd: Workdir) -> list[str]:
     else:
         extra = [f"ARGS={sweep}", "PLOT_ARGS=--episodes 2"]
     user = [a for a in args[1:] if not a.startswith("ARGS=")]
+    if target == "reproduce-figures" and not user:  # every preset's _fast twin, as FAST=1
+        user = ["FAST=1"]
     if any(a == "PRIOR=replay" for a in user):  # NEEDS: the PRIOR path, against the loopback server
         user = ["PRIOR=local", "FIGS=fig_uarm", "FAST=1"]
         extra[0] += f" prior.api_base={wd.server.url} prior.model=rule-model prior.mode=batched"
@@ -225,8 +235,10 @@ def _check_after(cmd: str, wd: Workdir) -> None:
         import json
 
         rows = [json.loads(p.read_text().splitlines()[-1]) for p in sorted(wd.path.glob(
-            "multirun/*/*/metrics.jsonl")) if "replay" in json.loads(p.read_text().splitlines()[-1])["prior"]]
+            "multirun/*/*/metrics.jsonl")) if "replay" in (json.loads(p.read_text().splitlines()[-1])["prior"] or "")]
         assert rows and all(r["prior_live_calls"] == 0 for r in rows)
+    if cmd.split() in (["make", "reproduce-figures"], ["make", "reproduce-figures", "FAST=1"]):
+        _check_fast_figures(wd)
     if "hydra/launcher=slurm" in cmd:  # what Slurm would receive: pickled jobs, one run dir each
         sweeps = sorted((wd.path / "multirun").glob("fig_minigrid"))
         assert sweeps and list(sweeps[0].rglob("*_submitted.pkl")), "no pickled submitit job"
@@ -270,22 +282,22 @@ def test_needs_list_is_current():
 def test_needs_fail_clearly(workdir):
     """Without what they need, these commands fail at once with the documented clear error."""
     no_key = {k: v for k, v in workdir.env.items() if k != "OPENAI_API_KEY"}
-    for cmd in [c for _, c in COMMANDS if "prior=openai" in c]:
+    for cmd in [c for _, c in COMMANDS if "prior=openai" in c and "--dry-run" not in c]:  # sends nothing
         argv = [a for a in tiny(cmd, workdir)[0] if not a.startswith("prior.api_base=")]
         r = workdir.run(argv, env=no_key, timeout=120)
         assert r.returncode != 0 and "export OPENAI_API_KEY" in r.stdout + r.stderr, (cmd, r.stderr[-2000:])
 
 
-@pytest.mark.slow
-def test_fast_figures_write_every_presets_png_pdf_and_table(workdir):
-    """``make reproduce-figures FAST=1`` in its tiny form: every figure preset's _fast twin, both
-    priors, every plot."""
-    argv = _tiny_make(["reproduce-figures", "FAST=1"], workdir)
-    r = workdir.run(argv)
-    assert r.returncode == 0, r.stderr[-4000:]
+def _check_fast_figures(wd: Workdir) -> None:
+    """``make reproduce-figures FAST=1`` wrote every figure preset's PNG, PDF and table."""
     presets = sorted(p.stem for p in (ROOT / "conf/experiment").glob("fig_*_fast.yaml"))
     assert presets
     for preset in presets:
-        out = workdir.path / "figures" / preset
+        out = wd.path / "figures" / preset
         for ext in ("png", "pdf", "md"):
             assert list(out.rglob(f"*.{ext}")), f"{preset}: no .{ext} in {out}"
+
+
+def test_fast_figures_are_documented():
+    """The documented `make reproduce-figures` runs (tiny) as FAST=1: every preset, every plot."""
+    assert any(c.split()[:2] == ["make", "reproduce-figures"] and "PRIOR=" not in c for _, c in COMMANDS)

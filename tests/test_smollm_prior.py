@@ -66,22 +66,27 @@ def test_fast_path_equals_each_full_prompt_in_float32(task, env, f32):
     assert scorer.unsplit == 0
 
 
-def test_bfloat16_picks_the_float32_top_skill(f32):
-    tok, model32 = f32
+def test_the_default_dtype_picks_the_float32_top_skill(f32):
+    """The configured dtype against float32 (the fast path, which equals full-prompt scoring, test
+    above): the same top skill on at least 95% of decisions. This guards the default: bfloat16
+    fails it (on KeyCorridor v1 it agreed on about half, see experiments/bench_smollm.py; the
+    model's F is flat, a few hundredths apart)."""
     import torch
 
-    model16 = copy.deepcopy(model32).to(dtype=torch.bfloat16)
-    s32, s16 = Scorer(tok, model32), Scorer(tok, model16)
+    dtype = make_cfg("prior=smollm").prior.dtype
+    tok, model32 = f32
+    model = model32 if dtype == "float32" else copy.deepcopy(model32).to(getattr(torch, dtype))
+    chosen, ref = Scorer(tok, model), Scorer(tok, model32)
     same, n = 0, 0
-    for task, env, k in (("unlock_reach", "minigrid", 8), ("key_corridor_v1", "minigrid", 6),
+    for task, env, k in (("unlock_reach", "minigrid", 6), ("key_corridor_v1", "minigrid", 8),
                          ("make_stone_pickaxe", "crafter", 6)):
         cfg, decisions = _decisions(task, env, k)
         provider = _provider(cfg)
         for query, _ in decisions:
             parts = provider.prompt_parts(query)
-            same += int(np.argmax(s32.fast(*parts)) == np.argmax(s16.fast(*parts)))
+            same += int(np.argmax(chosen.fast(*parts)) == np.argmax(ref.fast(*parts)))
             n += 1
-    assert same / n >= 0.95, f"{same}/{n}"
+    assert same / n >= 0.95, f"{dtype}: {same}/{n}"
 
 
 def test_answers_are_cached_by_model_hash_and_a_second_seed_hits(tmp_path, monkeypatch):

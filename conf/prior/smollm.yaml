@@ -5,7 +5,8 @@
 name: smollm
 path: null             # null: the wheel's SmolLM2-135M-Instruct.Q4_1.gguf
 device: auto           # auto: a GPU where torch sees one | cpu | cuda
-dtype: bfloat16        # bfloat16 | float32 | float16 (GPU): the weights and activations
+dtype: float32          # float32 | bfloat16 (2.4x faster here, but picks float32's top skill on only about
+                       # half of KeyCorridor v1 decisions: F is flat) | float16 (GPU)
 threads: null          # torch threads while scoring (null: the run's train.torch_threads)
 batch_size: 64         # skills scored in one batched pass over the decision's cached prompt
 soft: true             # F = P(yes); false: F = 1 if P(yes) > 0.5

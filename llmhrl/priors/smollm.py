@@ -287,7 +287,7 @@ class SmolLMPrior(PriorProvider):
     counts_requests = True
 
     def __init__(self, prompts: PromptSet, path: str | None = None, soft: bool = True,
-                 dtype: str = "bfloat16", device: str = "auto", threads: int | None = None,
+                 dtype: str = "float32", device: str = "auto", threads: int | None = None,
                  batch_size: int = 64, calibrate: bool = False, skill_text=None, cache=None):
         super().__init__()
         self.path = str(Path(path).expanduser()) if path else str(shipped_model())
