@@ -1,22 +1,16 @@
 """Baselines (shaped, oracle, saycan), experiment presets, launchers, figures and tables."""
 
 import json
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from llmhrl.analysis.figures import iqm, make_figures
-from llmhrl.cli import CONF_DIR
 from llmhrl.envs import make_task
 from llmhrl.envs.shaping import SubtaskShaping
 from llmhrl.runner import build
 from llmhrl.runner.train import train
 from tests.conftest import TINY, make_cfg, run_cli
-
-EXPERIMENTS = sorted(p.stem for p in (Path(CONF_DIR) / "experiment").glob("*.yaml"))
-
 
 @pytest.mark.parametrize("method", ["llmxhrl", "vanilla", "shaped", "oracle", "saycan"])
 def test_every_method_runs_end_to_end(method, tiny_cfg, tmp_path):
@@ -69,21 +63,8 @@ def test_v1_oracle_reads_avoided_doors_from_the_goal():
         assert first.startswith("open:") and first.split(":")[1] not in avoid
 
 
-def _preset_task(experiment: str) -> str:
-    """A task of the preset's environment (the env its composed config selects)."""
-    env = make_cfg(f"experiment={experiment}").env.name
-    return {"minigrid": "unlock_reach", "crafter": "make_wood_pickaxe", "skillhack": "battle",
-            "uarm": "swap_blocks"}[env]
-
-
-@pytest.mark.parametrize("experiment", EXPERIMENTS)
-def test_every_experiment_preset_composes_and_runs_tiny(experiment, tmp_path):
-    r = run_cli("train", "-m", f"experiment={experiment}", *TINY, "train.env_steps=200",
-                "eval.episodes=2", "seed=0", f"task={_preset_task(experiment)}", "method=llmxhrl,oracle",
-                "hydra.launcher.n_jobs=2", f"hydra.sweep.dir={tmp_path}", timeout=600)
-    assert r.returncode == 0, r.stderr[-3000:]
-    runs = sorted(p.parent.name for p in tmp_path.rglob("eval.json"))
-    assert len(runs) >= 2, runs
+# Every experiment preset runs (tiny) in tests/test_readme.py, through the documented command
+# that uses it (test_every_preset_is_run_by_a_documented_command there).
 
 
 def test_finished_sweep_is_skipped_when_rerun(tmp_path):

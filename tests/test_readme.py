@@ -272,6 +272,26 @@ def test_documented_command_runs_in_tiny_form(doc, cmd, workdir):
     _check_after(cmd, workdir)
 
 
+def test_every_preset_is_run_by_a_documented_command():
+    """Each conf/experiment preset is named by a documented command, or is the _fast twin of a
+    figure preset that the documented ``make reproduce-figures FAST=1`` runs, or is run by a
+    documented make target: so the tiny forms above exercise every preset."""
+    documented = " ".join(c for _, c in COMMANDS)
+    makefile = (ROOT / "Makefile").read_text()
+    fast = "make reproduce-figures" in documented
+    missing = []
+    for p in sorted((ROOT / "conf/experiment").glob("*.yaml")):
+        name = p.stem
+        if f"experiment={name}" in documented:
+            continue
+        if fast and name.endswith("_fast") and name.startswith("fig_"):
+            continue
+        if f"experiment={name}" in makefile and f"make {name.replace('_', '-')}" in documented:
+            continue
+        missing.append(name)
+    assert missing == []
+
+
 def test_needs_list_is_current():
     """Every entry of NEEDS still names a documented command: the list stays short and true."""
     documented = " \n ".join(c for _, c in COMMANDS)

@@ -10,6 +10,10 @@ prompt:
     You are a 2D maze-solving agent with access to a variety of low-level skills such as
     {skills}... Answer each question with one word: Yes or No.
   listed_skills: 5
+  # how prior=smollm writes a skill in its questions and in "So far:": phrase ("pick up the green
+  # key") or paper (pick:green:key). Chosen by experiments/prior_variants.py on seeds 500000+:
+  # top-1 paper / phrase: UnlockReach 0.25 / 0.25, KeyCorridor v0 0.29 / 0.33, v1 0.03 / 0.22
+  skill_text: phrase
   examples:
     - {goal: "open the locked green door and go to the blue box", traj: "", skill: "pick:red:ball", answer: "No"}
     - {goal: "open the locked green door and go to the blue box", traj: "", skill: "goto:blue:box", answer: "No"}
