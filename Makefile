@@ -14,10 +14,10 @@ BIN := $(VENV)/bin
 # make reproduce-figures FAST=1     a few-minute version: each preset's _fast twin
 # make reproduce-figures FIGS=fig_crafter   one figure only
 # make reproduce-figures PRIOR=openai   (or local / replay, with their prior.* settings in ARGS)
-# PLOT_ARGS go to `llmhrl plot` (e.g. --episodes 5 for the prior's measured accuracy)
+# PLOT_ARGS go to `llmhrl plot` (FAST=1: --no-accuracy, titles name the prior without measuring it)
 PRIOR ?=
 ARGS ?=
-PLOT_ARGS ?= $(if $(FAST),--episodes 5,)
+PLOT_ARGS ?= $(if $(FAST),--no-accuracy,)
 SUFFIX := $(if $(FAST),_fast,)
 # one sweep preset per figure of the paper: every conf/experiment/fig_*.yaml but the _fast twins
 FIGS ?= $(sort $(patsubst $(ROOT)conf/experiment/%.yaml,%,$(filter-out %_fast.yaml,$(wildcard $(ROOT)conf/experiment/fig_*.yaml))))

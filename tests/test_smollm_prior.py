@@ -59,9 +59,11 @@ def test_fast_path_equals_each_full_prompt_in_float32(task, env, f32):
         fast = scorer.fast(fixed, middle, rem)
         idx = sorted({query.skills.index(oracle), *rng.choice(len(rem), size=4, replace=False).tolist()})
         full = scorer.full([fixed + middle + rem[i] for i in idx])
-        # the full prompt is the paper's, rendered the usual way
+        # the full prompt is the paper's, rendered the usual way (skills written as the env says)
+        st = provider.skill_text
+        traj = ", ".join(st(d) for d in query.done) if query.done else query.traj
         assert fixed + middle + rem[idx[0]] == provider.prompts.render(
-            query.goal, query.traj, query.skills[idx[0]], query.skills, query.state)
+            query.goal, traj, st(query.skills[idx[0]]), [st(x) for x in query.skills], query.state)
         np.testing.assert_allclose(fast[idx], full, atol=1e-4)
     assert scorer.unsplit == 0
 
