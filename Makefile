@@ -11,11 +11,12 @@ BIN := $(VENV)/bin
 # make reproduce-figures            every figure preset (conf/experiment/fig_*.yaml): the paper's
 #                                   MiniGrid, Crafter, SkillHack and uArm comparisons, with the
 #                                   offline prior (minilm) and the simulated prior at a 10% error rate
-# make reproduce-figures FAST=1     a few-minute version: each preset's _fast twin
+# make reproduce-figures FAST=1     a few-minute first look: each preset's _fast twin, the default
+#                                   prior only (FAST=1 PRIOR=simulated ARGS=prior.error_rate=0.1: the other)
 # make reproduce-figures FIGS=fig_crafter   one figure only
 # make reproduce-figures PRIOR=openai   (or local / replay, with their prior.* settings in ARGS)
 # PLOT_ARGS go to `llmhrl plot` (FAST=1: --no-accuracy, titles name the prior without measuring it)
-PRIOR ?=
+PRIOR ?= $(if $(FAST),minilm,)
 ARGS ?=
 PLOT_ARGS ?= $(if $(FAST),--no-accuracy,)
 SUFFIX := $(if $(FAST),_fast,)

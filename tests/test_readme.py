@@ -171,6 +171,9 @@ def tiny(cmd: str, wd: Workdir) -> list[list[str]]:
             args = with_overrides(args, TINY_EPISODES)
         if "-m" in args or "--multirun" in args:
             args = with_overrides(args, TINY_SWEEP)
+            if any(a.startswith("experiment=") for a in args) and not any(a.startswith("method=") for a in args):
+                # a figure preset's every method runs in the FAST=1 tiny form of make reproduce-figures
+                args = with_overrides(args, {"method": "llmxhrl"})
             if "hydra/launcher=ray_cluster" in args:  # a local Ray, two jobs
                 args = with_overrides(args, {"task": "unlock_reach", "method": "vanilla,oracle",
                                              "+hydra.launcher.ray.init.num_cpus": "2"})
@@ -197,6 +200,8 @@ def _tiny_make(args: list[str], wd: Workdir) -> list[str]:
     if target == "pretrain-skills":
         extra = ["SHIP=" + str(wd.path / "shipped"),
                  "ARGS=" + " ".join(f"{k}={v}" for k, v in TINY_PRETRAIN.items())]
+    elif target == "prior-quality":  # every error rate, one method, one seed
+        extra = [f"ARGS={sweep} method=llmxhrl", "PLOT_ARGS=--episodes 2"]
     else:
         extra = [f"ARGS={sweep}", "PLOT_ARGS=--episodes 2"]
     user = [a for a in args[1:] if not a.startswith("ARGS=")]
@@ -204,7 +209,7 @@ def _tiny_make(args: list[str], wd: Workdir) -> list[str]:
         user = ["FAST=1"]
     if any(a == "PRIOR=replay" for a in user):  # NEEDS: the PRIOR path, against the loopback server
         user = ["PRIOR=local", "FIGS=fig_uarm", "FAST=1"]
-        extra[0] += f" prior.api_base={wd.server.url} prior.model=rule-model prior.mode=batched"
+        extra[0] += f" prior.api_base={wd.server.url} prior.model=rule-model prior.mode=batched train.episodes=4"
     return ["make", "-f", str(ROOT / "Makefile"), f"VENV={Path(sys.executable).parents[1]}", target,
             *user, *extra]
 
