@@ -34,3 +34,4 @@ hydra:
     subdir: ${hydra.job.num}_${task.name}_${method.name}_${prior.name}_seed${seed}
   job:
     chdir: false
+    name: train          # the job log is <run dir>/train.log
