@@ -13,10 +13,11 @@ Fast scoring (:class:`Scorer`), the same numbers as scoring each full prompt on 
 
 1. the prompt's fixed part (preamble + examples) is encoded once per process (its key/value
    cache is kept);
-2. per decision, the goal, the trajectory and "Question: Should I" are encoded once on top of it;
-3. every skill's remainder (`` <skill>?`` ``\\nAnswer:``) is scored in one batched pass over that
-   cache, and only the last token's hidden state meets the output layer, only at the rows of the
-   answer words.
+2. per decision, one pass on top of it encodes the goal, the trajectory and "Question: Should I"
+   once and, below them, every skill's remainder (`` <skill>?`` ``\\nAnswer:``) packed as a token
+   tree: remainders that begin alike share those tokens, an attention mask lets each token see
+   the cached prefix and its own ancestors only, and positions are depths in the tree;
+3. only each remainder's last hidden state meets the output layer, at the answer words' rows.
 
 The split is taken where the tokenizer splits the full prompt anyway; a prompt whose tokens differ
 from the concatenation of its parts' tokens is scored whole (counted as ``unsplit``).
@@ -173,7 +174,7 @@ class Scorer:
         self.yes_ids, self.no_ids = word_ids(tokenizer, "Yes"), word_ids(tokenizer, "No")
         head = model.get_output_embeddings().weight
         self._head = head[self.yes_ids + self.no_ids].detach()  # only the answer words' rows
-        self._prefix: dict[str, tuple] = {}
+        self._prefix: tuple | None = None  # (text, ids, kv) of the fixed part last seen
         self.unsplit = 0  # prompts scored whole (their tokens are not their parts' tokens)
         self.tokens = 0  # tokens run through the model
         self._torch = torch
@@ -226,18 +227,19 @@ class Scorer:
         are depths in the tree, so each path is computed exactly as its full prompt would be."""
         torch = self._torch
         with torch.inference_mode():
-            if fixed not in self._prefix:
+            if self._prefix is None or self._prefix[0] != fixed:  # one env's prompt at a time
                 ids = self._bos + self._ids(fixed)
                 _, kv = self._forward(torch.tensor([ids], device=self.device))
-                self._prefix = {fixed: (ids, kv)}  # one env's prompt at a time
-            fixed_ids, kv = self._prefix[fixed]
+                self._prefix = (fixed, ids, kv)
+            _, fixed_ids, kv = self._prefix
             mid_ids = self._ids(middle)
             rem_ids = self.tok(list(remainders), add_special_tokens=False)["input_ids"]
             result = np.full(len(remainders), np.nan)
             # the tokens of a whole prompt must be those of its parts, else it is scored whole
             wholes = self.tok([fixed + middle + r for r in remainders], add_special_tokens=False)["input_ids"]
-            whole = [i for i, w in enumerate(wholes) if w != fixed_ids[len(self._bos):] + mid_ids + rem_ids[i]]
-            split = [i for i in range(len(remainders)) if i not in whole]
+            parts = fixed_ids[len(self._bos):] + mid_ids
+            whole = [i for i, w in enumerate(wholes) if w != parts + rem_ids[i]]
+            split = sorted(set(range(len(remainders))) - set(whole))
             for start in range(0, len(split), self.batch_size):
                 rows = split[start:start + self.batch_size]
                 result[rows] = self._tree(kv, len(fixed_ids), mid_ids, [rem_ids[i] for i in rows])

@@ -88,8 +88,7 @@ def check(cfg: DictConfig) -> None:
                 raise FileNotFoundError(f"prior.path={cfg.prior.path} does not exist (a GGUF file or a "
                                         f"transformers model directory)")
             resolve_device(str(cfg.prior.device))
-            skill_text(cfg.prior.get("skill_text") or OmegaConf.select(cfg, "env.prompt.skill_text",
-                                                                       default="paper"))
+            skill_text(_skill_text_style(cfg))
         except (FileNotFoundError, ValueError) as e:
             raise ConfigError(str(e)) from None
 
@@ -136,6 +135,11 @@ def prior_provider(cfg: DictConfig, preflight: bool | None = None) -> PriorProvi
     raise ConfigError(f"unknown prior {name!r}; choose one of {', '.join(PRIORS)}")
 
 
+def _skill_text_style(cfg: DictConfig) -> str:
+    """prior.skill_text, else the env's prompt.skill_text, else the paper's strings."""
+    return cfg.prior.get("skill_text") or OmegaConf.select(cfg, "env.prompt.skill_text", default="paper")
+
+
 def smollm_prior(cfg: DictConfig) -> PriorProvider:
     """A local generative LLM (the shipped SmolLM2-135M-Instruct, or prior.path), its answers
     through the shared disk cache."""
@@ -144,7 +148,7 @@ def smollm_prior(cfg: DictConfig) -> PriorProvider:
     from llmhrl.priors.smollm import SmolLMPrior
 
     p = cfg.prior
-    style = p.get("skill_text") or OmegaConf.select(cfg, "env.prompt.skill_text", default="paper")
+    style = _skill_text_style(cfg)
     threads = p.get("threads") or OmegaConf.select(cfg, "train.torch_threads")
     try:
         fn = skill_text(style)
