@@ -25,6 +25,8 @@ train:
 eval:
   episodes: 100                  # fresh seeded layouts, lambda = 0, no prior built
   greedy: false                  # sample from pi (argmax can repeat a failing skill forever)
+  batch: 16                      # episodes run side by side (one forward per step); results do not
+                                 # depend on it: episode k has its own layout seed and generator
 
 hydra:
   run:

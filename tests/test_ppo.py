@@ -101,3 +101,31 @@ def test_torch_threads_setting():
     assert build.threads("auto") == max(1, min(len(os.sched_getaffinity(0)), 8))  # not under Hydra
     with pytest.raises(build.ConfigError, match="torch_threads"):
         build.threads(0)
+
+
+def test_direct_module_calls_equal_the_tensordict_modules_the_loss_runs(tiny_cfg):
+    """act/logits/value call the networks on tensors; the loss runs them through the TensorDict
+    wrappers: the two must give the same numbers."""
+    cfg, envs, learner, collector, prior = _setup(tiny_cfg)
+    td = learner.obs_td(collector.obs)
+    td["prior_bias"] = prior(envs) * 0.5
+    wrapped = learner.actor.module[0](learner.common(td.clone()))
+    assert torch.equal(learner.logits(td), wrapped["logits"])
+    assert torch.equal(learner.value(td), learner.critic(wrapped)["state_value"])
+    torch.manual_seed(3)
+    acted = learner.act(td.clone())
+    torch.manual_seed(3)
+    dist = torch.distributions.Categorical(logits=wrapped["logits"])
+    assert torch.equal(acted["action"], dist.sample())
+
+
+def test_tanh_linear_backward_is_the_gradient():
+    from llmhrl.learners.ppo import _TanhLinear1
+
+    gen = torch.Generator().manual_seed(0)
+    pre = torch.randn(3, 4, 5, dtype=torch.float64, generator=gen, requires_grad=True)
+    w = torch.randn(1, 5, dtype=torch.float64, generator=gen, requires_grad=True)
+    b = torch.randn(1, dtype=torch.float64, generator=gen, requires_grad=True)
+    assert torch.autograd.gradcheck(_TanhLinear1.apply, (pre, w, b))
+    ref = torch.nn.functional.linear(pre.tanh(), w, b).squeeze(-1)
+    assert torch.allclose(_TanhLinear1.apply(pre, w, b), ref)

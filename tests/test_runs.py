@@ -2,8 +2,10 @@
 
 import json
 import pytest
+import torch
 
 from llmhrl.learners import rollout
+from llmhrl.runner import build
 from llmhrl.runner.train import train
 from tests.conftest import TINY, crash_on, run_cli
 
@@ -135,3 +137,20 @@ def test_force_retrains_instead_of_resuming(tiny_cfg, tmp_path, monkeypatch):
     train(tiny_cfg("prior=simulated", "train.force=true"), tmp_path)
     assert len(calls) == len(first) > 1  # every iteration ran again, none resumed
     assert _metrics(tmp_path) == first  # same seed, same metrics
+
+
+@pytest.mark.parametrize("greedy", [False, True])
+def test_evaluation_does_not_depend_on_how_many_episodes_run_at_once(tiny_cfg, greedy):
+    from llmhrl.runner.evaluate import evaluate
+
+    cfg = tiny_cfg()
+    torch.manual_seed(0)
+    learner = build.learner(cfg, build.option_env(cfg))
+    results = []
+    for width in (1, 3, 7):
+        cfg.eval.batch = width
+        envs = build.eval_envs(cfg)
+        assert len(envs) == min(width, cfg.eval.episodes)
+        results.append(evaluate(envs, learner, 7, greedy, seed=2))
+    assert results[0]["episodes"] == 7
+    assert results[0] == results[1] == results[2]

@@ -62,10 +62,9 @@ class ImpalaLearner(PPOLearner):
     def _terms(self, td: TensorDict):
         """Log-probabilities of every skill and the values under the current parameters, with
         the rollout's stored ``prior_bias``."""
-        td = self.common(td.select(*self.obs_keys, "prior_bias").clone())
-        logits = self.actor.module[0](td)["logits"]
-        logp = torch.log_softmax(logits, -1)
-        return logp, self.critic(td)["state_value"]
+        h = self._hidden(td)
+        logp = torch.log_softmax(self._logits(h, td), -1)
+        return logp, self.value_head(h)
 
     @torch.no_grad()
     def advantages(self, batch: TensorDict, next_value: torch.Tensor) -> None:

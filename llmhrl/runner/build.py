@@ -107,6 +107,13 @@ def option_env(cfg: DictConfig, shaped: bool = True) -> OptionEnv:
     return OptionEnv(env, skill_library(cfg), gamma=cfg.learner.gamma, max_decisions=max_decisions)
 
 
+def eval_envs(cfg: DictConfig) -> list[OptionEnv]:
+    """The evaluation's option envs (the task's own reward): ``eval.batch`` episodes run side by
+    side, one batched forward per step."""
+    width = max(1, min(int(cfg.eval.episodes), int(cfg.eval.get("batch", 16) or 1)))
+    return [option_env(cfg, shaped=False) for _ in range(width)]
+
+
 LLM_PRIORS = ("openai", "litellm", "local", "replay")
 PRIORS = ("smollm", "minilm", "simulated", "hf", *LLM_PRIORS)
 

@@ -20,10 +20,11 @@ def evaluate_run(run_dir: Path, episodes: int = 100, greedy: bool = True, seed: 
         if not p.exists():
             raise FileNotFoundError(f"{p} not found: is {run_dir} a finished llmhrl run directory?")
     cfg = OmegaConf.load(cfg_path)
-    env = build.option_env(cfg)
-    learner = build.learner(cfg, env)
+    cfg.eval.episodes = episodes
+    envs = build.eval_envs(cfg)  # the task's own reward, as training's evaluation scores it
+    learner = build.learner(cfg, envs[0])
     learner.load_state_dict(torch.load(ckpt_path, weights_only=False)["learner"])
-    result = evaluate(env, learner, episodes, greedy, seed)
+    result = evaluate(envs, learner, episodes, greedy, seed)
     result.update({"task": cfg.task.name, "method": cfg.method.name, "seed": int(cfg.seed)})
     if write:  # keep what training recorded (train_prior, wall time), replace the evaluation
         path = run_dir / "eval.json"

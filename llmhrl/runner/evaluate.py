@@ -20,49 +20,88 @@ Policy = Callable[[dict, object], int]  # (observation, option env) -> skill ind
 
 
 def run_episodes(env, policy: Policy, episodes: int, seed: int = 0) -> dict:
-    successes, returns, decisions, summaries = [], [], [], []
+    """One episode after another on ``env`` (the fixed baselines: oracle, saycan)."""
+    records = []
     steps0 = env.env_steps
-    task = env.unwrapped
     for ep in range(episodes):
-        obs, _ = env.reset(seed=EVAL_SEED_BASE + seed * 10_000 + ep)
+        obs, _ = env.reset(seed=episode_seed(seed, ep))
         total, done = 0.0, False
         while not done:
             obs, r, term, trunc, info = env.step(policy(obs, env))
             total += r
             done = term or trunc
-        successes.append(info["success"])
-        returns.append(total)
-        decisions.append(env.decisions)
-        if hasattr(task, "episode_summary"):  # e.g. Crafter's achievements of the episode
-            summaries.append(task.episode_summary())
+        records.append(_record(env, info, total))
+    return _summarize(records, type(env.unwrapped), env.env_steps - steps0)
+
+
+def episode_seed(seed: int, ep: int) -> int:
+    return EVAL_SEED_BASE + seed * 10_000 + ep
+
+
+def _record(env, info: dict, total: float) -> tuple:
+    task = env.unwrapped
+    summary = task.episode_summary() if hasattr(task, "episode_summary") else None
+    return info["success"], total, env.decisions, summary
+
+
+def _summarize(records: list[tuple], task_cls, env_steps: int) -> dict:
+    successes, returns, decisions, summaries = zip(*records)
     result = {
         "success_rate": float(np.mean(successes)),
         "mean_return": float(np.mean(returns)),
         "mean_decisions": float(np.mean(decisions)),
-        "episodes": episodes,
-        "env_steps": int(env.env_steps - steps0),
+        "episodes": len(records),
+        "env_steps": int(env_steps),
     }
-    if summaries:  # the environment's own benchmark metrics (Crafter's achievement score)
-        result.update(type(task).summarize(summaries))
+    if summaries[0] is not None:  # the environment's own benchmark metrics (Crafter's achievement score)
+        result.update(task_cls.summarize(list(summaries)))
     return result
 
 
-def learned_policy(learner, greedy: bool, seed: int) -> Policy:
-    gen = torch.Generator().manual_seed(seed)
+def evaluate(envs, learner, episodes: int, greedy: bool = True, seed: int = 0) -> dict:
+    """The learned agent on ``episodes`` fresh layouts, lambda = 0, no prior.
 
-    def policy(obs, env):
-        td = learner.obs_td([obs])
-        td["prior_bias"] = torch.zeros(1, env.n_actions)  # lambda = 0: no prior at deployment
+    The episodes run side by side on ``envs`` (a list of option envs; one env runs them one
+    after another), one batched forward per step for every running episode. Episode ``k`` has
+    its layout seed and, when sampling, its own generator, both from ``(seed, k)``: its actions
+    and result do not depend on how many run at once."""
+    envs = list(envs) if isinstance(envs, (list, tuple)) else [envs]
+    n_actions = envs[0].n_actions
+    steps0 = sum(e.env_steps for e in envs)
+    records: list[tuple | None] = [None] * episodes
+    running: dict[int, list] = {}  # env index -> [episode, observation, return, generator]
+    next_ep = 0
+
+    def start(i: int) -> None:
+        nonlocal next_ep
+        obs, _ = envs[i].reset(seed=episode_seed(seed, next_ep))
+        gen = None if greedy else torch.Generator().manual_seed(episode_seed(seed, next_ep))
+        running[i] = [next_ep, obs, 0.0, gen]
+        next_ep += 1
+
+    for i in range(min(len(envs), episodes)):
+        start(i)
+    while running:
+        idx = sorted(running)
+        td = learner.obs_td([running[i][1] for i in idx])
+        td["prior_bias"] = torch.zeros(len(idx), n_actions)  # lambda = 0: no prior at deployment
         if greedy:
-            return int(learner.act(td, greedy=True)["action"][0])
-        probs = torch.softmax(learner.logits(td), -1)
-        return int(torch.multinomial(probs, 1, generator=gen)[0, 0])
-
-    return policy
-
-
-def evaluate(env, learner, episodes: int, greedy: bool = True, seed: int = 0) -> dict:
-    result = run_episodes(env, learned_policy(learner, greedy, seed), episodes, seed)
+            actions = learner.act(td, greedy=True)["action"].tolist()
+        else:
+            probs = torch.softmax(learner.logits(td), -1)
+            actions = [int(torch.multinomial(probs[j], 1, generator=running[i][3])[0])
+                       for j, i in enumerate(idx)]
+        for i, a in zip(idx, actions):
+            obs, r, term, trunc, info = envs[i].step(a)
+            state = running[i]
+            state[1] = obs
+            state[2] += r
+            if term or trunc:
+                records[state[0]] = _record(envs[i], info, state[2])
+                del running[i]
+                if next_ep < episodes:
+                    start(i)
+    result = _summarize(records, type(envs[0].unwrapped), sum(e.env_steps for e in envs) - steps0)
     result.update({"greedy": greedy, "lambda": 0.0, "prior_queries": 0, "prior": None})
     return result
 

@@ -102,7 +102,7 @@ def _train(cfg: DictConfig, out: Path) -> dict:
         _close(collector)
     bar.close()
 
-    result = evaluate(build.option_env(cfg, shaped=False), learner, cfg.eval.episodes, cfg.eval.greedy, cfg.seed)
+    result = evaluate(build.eval_envs(cfg), learner, cfg.eval.episodes, cfg.eval.greedy, cfg.seed)
     write_eval(out, cfg, result, provider, collector.env_steps, t_start)
     logger.log({f"eval/{k}": v for k, v in result.items() if isinstance(v, (int, float))})
     logger.finish()

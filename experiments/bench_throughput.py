@@ -1,0 +1,86 @@
+"""Benchmark (not a test): whole-run training throughput of this checkout against a base commit.
+
+    python experiments/bench_throughput.py --base 1881273 [--steps 1200000] [--reps 1] [OVERRIDE ...]
+
+The base commit is checked out as a git worktree (in a temporary directory) and imported through
+PYTHONPATH with the same interpreter and packages, so the two differ only in llmhrl's code. Each
+repetition trains the same run (default: ``task=key_corridor_v1 method=llmxhrl seed=0``, its
+default budget) with the base code, then with this checkout's, one after the other on an
+otherwise idle machine. Reported per side: process wall time (imports, building, training,
+evaluation), training-loop primitive steps/s (the budget over the loop's own time, from
+``metrics.jsonl``), evaluation success; and the ratios new / base. The prior's answers come
+from the shared disk cache on both sides after the first run, so run once to warm it
+(``--warm``) before timing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run(code_dir: Path, out: Path, steps: int | None, overrides: list[str]) -> dict:
+    env = dict(os.environ, PYTHONPATH=str(code_dir), WANDB_MODE="disabled")
+    args = [sys.executable, "-m", "llmhrl.cli", "train", *overrides, "train.progress=false",
+            f"hydra.run.dir={out}", "train.force=true"]
+    if steps is not None:
+        args.append(f"train.env_steps={steps}")
+    t0 = time.perf_counter()
+    subprocess.run(args, env=env, cwd=code_dir, check=True, capture_output=True)
+    wall = time.perf_counter() - t0
+    rows = [json.loads(line) for line in (out / "metrics.jsonl").read_text().splitlines()]
+    loop_s = sum((r["env_steps"] - p) / r["steps_per_s"] for r, p in
+                 zip(rows, [0] + [r["env_steps"] for r in rows[:-1]]))
+    ev = json.loads((out / "eval.json").read_text())
+    return {"wall_s": round(wall, 1), "env_steps": rows[-1]["env_steps"],
+            "loop_steps_per_s": round(rows[-1]["env_steps"] / loop_s, 1),
+            "whole_run_steps_per_s": round(rows[-1]["env_steps"] / wall, 1),
+            "eval_success": ev["success_rate"], "train_success_last": rows[-1]["train_success"]}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--base", required=True, help="the commit to compare against")
+    ap.add_argument("--steps", type=int, default=None, help="budget (default: the task's)")
+    ap.add_argument("--reps", type=int, default=1)
+    ap.add_argument("--warm", action="store_true", help="one untimed run first (fills the prior cache)")
+    ap.add_argument("overrides", nargs="*", default=["task=key_corridor_v1", "method=llmxhrl", "seed=0"])
+    a = ap.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        base_dir = Path(tmp) / "base"
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(base_dir), a.base],
+                       check=True, capture_output=True)
+        try:
+            sides = {"base": base_dir, "new": ROOT}
+            if a.warm:
+                run(ROOT, Path(tmp) / "warm", a.steps, a.overrides)
+            results: dict[str, list[dict]] = {"base": [], "new": []}
+            for rep in range(a.reps):
+                for name, code in sides.items():
+                    r = run(code, Path(tmp) / f"{name}{rep}", a.steps, a.overrides)
+                    results[name].append(r)
+                    print(json.dumps({"side": name, "rep": rep, **r}), flush=True)
+            mean = lambda side, k: sum(r[k] for r in results[side]) / len(results[side])  # noqa: E731
+            print(json.dumps({
+                "base": a.base, "overrides": a.overrides, "steps": a.steps or "task default",
+                "ratio_whole_run_steps_per_s": round(mean("new", "whole_run_steps_per_s")
+                                                     / mean("base", "whole_run_steps_per_s"), 2),
+                "ratio_loop_steps_per_s": round(mean("new", "loop_steps_per_s")
+                                                / mean("base", "loop_steps_per_s"), 2),
+                "ratio_wall": round(mean("base", "wall_s") / mean("new", "wall_s"), 2),
+            }))
+        finally:
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(base_dir)],
+                           capture_output=True)
+
+
+if __name__ == "__main__":
+    main()
