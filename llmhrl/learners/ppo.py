@@ -269,7 +269,7 @@ class PPOLearner:
         if greedy:
             td["action"] = logits.argmax(-1)
         else:  # what the ProbabilisticActor samples
-            dist = torch.distributions.Categorical(logits=logits)
+            dist = torch.distributions.Categorical(logits=logits, validate_args=False)
             td["action"] = dist.sample()
             td["action_log_prob"] = dist.log_prob(td["action"])
         td["state_value"] = self.value_head(h)
