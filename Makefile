@@ -6,7 +6,7 @@ ROOT := $(dir $(abspath $(lastword $(MAKEFILE_LIST))))
 VENV ?= $(ROOT).venv
 BIN := $(VENV)/bin
 
-.PHONY: install test test-fast bench reproduce-figures prior-quality pretrain-skills clean
+.PHONY: install test test-fast bench reproduce-figures prior-quality pretrain-skills docs docs-results clean
 
 # make reproduce-figures            every figure preset (conf/experiment/fig_*.yaml): the paper's
 #                                   MiniGrid, Crafter, SkillHack and uArm comparisons, with the
@@ -42,6 +42,17 @@ test:
 test-fast:
 	cd $(ROOT) && $(BIN)/python -m pytest -q -m "not slow"
 
+# the documentation site (site/); CI builds it with --strict in the test suite (tests/test_docs.py)
+docs:
+	cd $(ROOT) && $(BIN)/mkdocs build --strict
+
+# the docs' results pages (docs/results/<sweep>.md and figures) from the sweeps under multirun/
+docs-results:
+	@test -n "$(wildcard $(ROOT)multirun/fig_* $(ROOT)multirun/prior_quality $(ROOT)multirun/learned_skills)" || \
+	  { echo "docs-results: no sweep under $(ROOT)multirun/ (make reproduce-figures runs them)"; exit 1; }
+	@for d in $(wildcard $(ROOT)multirun/fig_* $(ROOT)multirun/prior_quality $(ROOT)multirun/learned_skills); do \
+	  $(BIN)/llmhrl results $$d --out $(ROOT)docs/results || exit 1; done
+
 bench:
 	$(BIN)/python $(ROOT)experiments/bench_option_env.py
 	$(BIN)/llmhrl bench --task make_stone_pickaxe
@@ -72,4 +83,4 @@ prior-quality:
 	$(BIN)/llmhrl plot multirun/prior_quality --out figures/prior_quality $(PLOT_ARGS)
 
 clean:
-	rm -rf runs multirun outputs .pytest_cache
+	rm -rf runs multirun outputs site .pytest_cache

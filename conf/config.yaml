@@ -17,8 +17,11 @@ seed: 0
 train:
   env_steps: ${oc.select:task.env_steps,null}   # total budget in PRIMITIVE environment steps (figures' x-axis)
   episodes: ${oc.select:task.episodes,null}     # budget in episodes of learner=qlearning (the uArm tasks)
+  device: auto                   # the learner's: auto (a GPU where torch sees one) | cpu | cuda
   torch_threads: auto            # auto: all cores for one run, cores // n_jobs in a joblib sweep
-  checkpoint_every: 5            # iterations between checkpoints (resume point)
+  checkpoint_every: 5            # iterations between checkpoints (resume point) ...
+  checkpoint_interval_s: 30      # ... and at least this many seconds apart (0: every checkpoint_every);
+                                 # the last iteration always writes one. Results do not depend on it.
   progress: true                 # a tqdm bar on a terminal; elsewhere a plain line per 5% or 30 s
   force: false                   # retrain even if eval.json exists
 

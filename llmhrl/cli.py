@@ -245,6 +245,21 @@ def plot(
 
 
 @app.command()
+def results(
+    sweep_dirs: list[Path] = typer.Argument(..., help="sweep directories (or any directories holding runs)"),
+    out: Path = typer.Option(Path("docs/results"), help="where the pages and their figures go"),
+) -> None:
+    """Results pages for the docs, generated from runs: per sweep a markdown page with the
+    figures and tables of `llmhrl plot` and every run's eval.json numbers, naming the command
+    and the code version that produced them."""
+    from llmhrl.analysis.results import results_page
+
+    out.mkdir(parents=True, exist_ok=True)
+    for d in sweep_dirs:
+        typer.echo(str(results_page(d, out, command=f"llmhrl results {d} --out {out}")))
+
+
+@app.command()
 def bench(
     task: str = typer.Option("unlock_reach", help="task name"),
     steps: int = typer.Option(20000, help="primitive steps per measurement"),

@@ -12,7 +12,7 @@ from llmhrl.runner.train import CONF_DIR
 os.environ.setdefault("WANDB_MODE", "disabled")
 
 TINY = [
-    "train.env_steps=1500", "train.progress=false", "eval.episodes=3",
+    "train.env_steps=1500", "train.progress=false", "eval.episodes=3", "train.checkpoint_interval_s=0",
     # ++: also for learners without these fields (qlearning), which ignore them
     "++learner.num_envs=4", "++learner.rollout_len=8", "++learner.minibatch_size=16", "++learner.epochs=1",
 ]

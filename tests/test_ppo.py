@@ -129,3 +129,19 @@ def test_tanh_linear_backward_is_the_gradient():
     assert torch.autograd.gradcheck(_TanhLinear1.apply, (pre, w, b))
     ref = torch.nn.functional.linear(pre.tanh(), w, b).squeeze(-1)
     assert torch.allclose(_TanhLinear1.apply(pre, w, b), ref)
+
+
+def test_train_device_setting(tiny_cfg):
+    from llmhrl.runner.build import ConfigError, check
+
+    cfg = tiny_cfg("train.device=cpu")
+    learner = build.learner(cfg, build.option_env(cfg))
+    assert learner.device == torch.device("cpu")
+    assert all(p.device.type == "cpu" for p in learner.params)
+    auto = build.learner(tiny_cfg("train.device=auto"), build.option_env(cfg))
+    assert auto.device.type == ("cuda" if torch.cuda.is_available() else "cpu")
+    with pytest.raises(ConfigError, match="train.device must be auto, cpu or cuda"):
+        check(tiny_cfg("train.device=tpu"))
+    if not torch.cuda.is_available():
+        with pytest.raises(ConfigError, match="train.device=cuda but torch sees no GPU; use train.device=auto"):
+            check(tiny_cfg("train.device=cuda"))

@@ -30,6 +30,7 @@ BIN = Path(sys.executable).parent
 # appended to every documented `llmhrl train` (a key the command already sets is replaced)
 TINY_TRAIN = {
     "train.env_steps": "300", "eval.episodes": "2", "train.checkpoint_every": "1",
+    "train.checkpoint_interval_s": "0",
     "++learner.num_envs": "2", "++learner.rollout_len": "8", "++learner.minibatch_size": "16",
     "++learner.epochs": "1", "++learner.num_actors": "1", "train.torch_threads": "1",
 }

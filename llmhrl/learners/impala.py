@@ -96,7 +96,7 @@ class ImpalaLearner(PPOLearner):
                 group["lr"] = self.cfg.lr * max(0.0, 1.0 - self.progress)
         size = self.cfg.minibatch_size
         for _ in range(self.cfg.epochs):
-            perm = torch.randperm(n, generator=generator)
+            perm = torch.randperm(n, generator=generator).to(self.device)
             for start in range(0, n, size):
                 idx = perm[start : start + size]
                 mb = flat[idx]
@@ -117,7 +117,8 @@ class ImpalaLearner(PPOLearner):
 
     def policy_state(self) -> dict:
         """The weights an actor needs: the learner's state without the optimizer's."""
-        return {k: v for k, v in self.state_dict().items() if k != "optim"}
+        return {k: {n: t.cpu() for n, t in v.items()}  # actors run on the CPU
+                for k, v in self.state_dict().items() if k != "optim"}
 
 
 def vtrace(gamma, log_pi, log_mu, value, next_value, reward, done, terminated, rho_thresh, c_thresh):
@@ -268,7 +269,7 @@ class ActorPool:
         self.obs = out["obs"]
         for k, v in out["prior"].items():
             self.prior_totals[k] = self.prior_totals.get(k, 0) + v
-        return out["batch"]
+        return out["batch"].to(self.learner.device)
 
     def drain(self) -> list[dict]:
         out, self.finished = self.finished, []

@@ -215,8 +215,9 @@ class PPOLearner:
 
     def __init__(self, obs_spec: dict, n_actions: int, cfg: PPOConfig,
                  skill_tokens: np.ndarray | None = None, vocab_size: int = 0,
-                 text_key: str = "goal_tokens"):
+                 text_key: str = "goal_tokens", device: str = "cpu"):
         self.cfg, self.n_actions = cfg, n_actions
+        self.device = torch.device(device)
         self.obs_keys = sorted(obs_spec)
         self.text_key = text_key
         self.trunk = Trunk(obs_spec, cfg)
@@ -242,13 +243,16 @@ class PPOLearner:
         # what the loss reads from a minibatch (indexing a minibatch copies only these)
         self.loss_keys = [*self.obs_keys, "prior_bias", "action", "action_log_prob", "advantage",
                           "value_target"]
+        self.loss.to(self.device)  # the actor's and critic's modules, so the trunk too
+        self.trunk.to(self.device)
         self.params = [*self.common.parameters(), *self.loss.parameters()]
         self.optim = torch.optim.Adam(self.params, lr=cfg.lr, eps=1e-5, fused=True)
 
     # -- collection --------------------------------------------------------------------
     def obs_td(self, obs: list[dict[str, np.ndarray]]) -> TensorDict:
         return TensorDict(
-            {k: torch.as_tensor(np.stack([o[k] for o in obs]), dtype=torch.long) for k in self.obs_keys},
+            {k: torch.as_tensor(np.stack([o[k] for o in obs]), dtype=torch.long, device=self.device)
+             for k in self.obs_keys},
             batch_size=[len(obs)],
         )
 
@@ -313,7 +317,7 @@ class PPOLearner:
         n = flat.batch_size[0]
         stats: dict[str, list[float]] = {}
         for _ in range(self.cfg.epochs):
-            perm = torch.randperm(n, generator=generator)
+            perm = torch.randperm(n, generator=generator).to(self.device)
             for start in range(0, n, self.cfg.minibatch_size):
                 mb = flat[perm[start : start + self.cfg.minibatch_size]]  # indexing copies
                 out = self.loss_td(mb)

@@ -33,12 +33,13 @@ class Collector:
     def collect(self, steps: int, prior_fn: PriorFn | None, lam: float) -> TensorDict:
         frames = []
         n = len(self.envs)
+        dev = self.learner.device
         for _ in range(steps):
             td = self.learner.obs_td(self.obs)
             if prior_fn is not None and lam > 0:
-                td["prior_bias"] = lam * prior_fn(self.envs)
+                td["prior_bias"] = (lam * prior_fn(self.envs)).to(dev)
             else:
-                td["prior_bias"] = torch.zeros(n, self.n_actions)
+                td["prior_bias"] = torch.zeros(n, self.n_actions, device=dev)
             self.learner.act(td)
             actions = td["action"].tolist()
             rewards, durations, terms, truncs, next_obs = [], [], [], [], []
@@ -56,12 +57,12 @@ class Collector:
                     self.ep_return[i] = 0.0
                     obs, _ = env.reset()
                 self.obs[i] = obs
-            td["reward"] = torch.tensor(rewards, dtype=torch.float32)
-            td["duration"] = torch.tensor(durations, dtype=torch.long)
-            td["terminated"] = torch.tensor(terms)
-            td["done"] = torch.tensor(terms) | torch.tensor(truncs)
+            td["reward"] = torch.tensor(rewards, dtype=torch.float32, device=dev)
+            td["duration"] = torch.tensor(durations, dtype=torch.long, device=dev)
+            td["terminated"] = torch.tensor(terms, device=dev)
+            td["done"] = torch.tensor(terms, device=dev) | torch.tensor(truncs, device=dev)
             # Value of the true next state, used to bootstrap truncated episodes.
-            nsv = torch.zeros(n, 1)
+            nsv = torch.zeros(n, 1, device=dev)
             cut = [i for i in range(n) if truncs[i] and not terms[i]]
             if cut:
                 nsv[cut] = self.learner.value(self.learner.obs_td([next_obs[i] for i in cut]))

@@ -37,6 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
+from llmhrl.devices import resolve_device as _resolve_device
 from llmhrl.priors.base import PriorProvider, PriorQuery
 from llmhrl.priors.cache import request_key
 from llmhrl.priors.logs import quiet_hf
@@ -79,16 +80,7 @@ def file_hash(path: str) -> str:
 
 
 def resolve_device(device: str) -> str:
-    """``auto``: a GPU where torch sees one, else the CPU."""
-    import torch
-
-    if device == "auto":
-        return "cuda" if torch.cuda.is_available() else "cpu"
-    if device == "cuda" and not torch.cuda.is_available():
-        raise ValueError("prior.device=cuda but torch sees no GPU; use prior.device=auto or cpu")
-    if device not in ("cpu", "cuda"):
-        raise ValueError(f"prior.device must be auto, cpu or cuda, got {device!r}")
-    return device
+    return _resolve_device(device, "prior.device")
 
 
 def converted_dir(path: Path) -> Path:

@@ -8,6 +8,7 @@ from dataclasses import fields
 import torch
 from omegaconf import DictConfig, OmegaConf
 
+from llmhrl.devices import resolve_device
 from llmhrl.envs import TASKS, make_task
 from llmhrl.learners.ppo import PPOConfig, PPOLearner
 from llmhrl.priors.base import PriorProvider, PriorQuery, p_cs
@@ -69,6 +70,10 @@ def check(cfg: DictConfig) -> None:
                               f"{cfg.train.get('episodes')}); the uArm tasks set it, e.g. task=swap_blocks")
     elif int(cfg.train.env_steps or 0) <= 0:
         raise ConfigError(f"train.env_steps must be positive, got {cfg.train.env_steps}")
+    try:
+        resolve_device(OmegaConf.select(cfg, "train.device", default="auto"), "train.device")
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
     if cfg.method.get("policy", "learned") not in ("learned", "oracle", "saycan"):
         raise ConfigError(f"method.policy must be learned, oracle or saycan, got {cfg.method.policy!r}")
     if cfg.method.use_prior and cfg.prior.name == "none":
@@ -79,7 +84,7 @@ def check(cfg: DictConfig) -> None:
         from pathlib import Path
 
         from llmhrl.priors.prompts import skill_text
-        from llmhrl.priors.smollm import resolve_device, shipped_model
+        from llmhrl.priors.smollm import shipped_model
 
         try:  # the model file, the device and the prompt variant, before anything is built
             if cfg.prior.path is None:
@@ -87,7 +92,7 @@ def check(cfg: DictConfig) -> None:
             elif not Path(str(cfg.prior.path)).expanduser().exists():
                 raise FileNotFoundError(f"prior.path={cfg.prior.path} does not exist (a GGUF file or a "
                                         f"transformers model directory)")
-            resolve_device(str(cfg.prior.device))
+            resolve_device(str(cfg.prior.device), "prior.device")
             skill_text(_skill_text_style(cfg))
         except (FileNotFoundError, ValueError) as e:
             raise ConfigError(str(e)) from None
@@ -291,7 +296,9 @@ def learner(cfg: DictConfig, env: OptionEnv) -> PPOLearner:
                           + ", ".join(f"learner={n}" for n in LEARNERS))
     names = {f.name for f in fields(conf_cls)}
     lcfg = conf_cls(**{k: v for k, v in cfg.learner.items() if k in names})
-    return cls(env.observation_spec(), env.n_actions, lcfg, env.skill_tokens(), env.vocab_size)
+    device = resolve_device(OmegaConf.select(cfg, "train.device", default="auto"), "train.device")
+    return cls(env.observation_spec(), env.n_actions, lcfg, env.skill_tokens(), env.vocab_size,
+               device=device)
 
 
 def collector(cfg: DictConfig, learner_, envs: list[OptionEnv] | None = None):
@@ -311,6 +318,7 @@ def actor_parts(container: dict):
     """An IMPALA actor's own parts (runs in the actor process): its option envs, a network of
     the learner's shape, and the prior function with its provider (None for methods without)."""
     cfg = OmegaConf.create(container)
+    cfg.train.device = "cpu"  # actors step envs on the CPU; train.device is the learner's
     envs = [option_env(cfg) for _ in range(int(cfg.learner.num_envs))]
     learner_ = learner(cfg, envs[0])
     provider = prior_provider(cfg) if cfg.method.use_prior else None

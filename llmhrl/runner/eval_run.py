@@ -23,7 +23,7 @@ def evaluate_run(run_dir: Path, episodes: int = 100, greedy: bool = True, seed: 
     cfg.eval.episodes = episodes
     envs = build.eval_envs(cfg)  # the task's own reward, as training's evaluation scores it
     learner = build.learner(cfg, envs[0])
-    learner.load_state_dict(torch.load(ckpt_path, weights_only=False)["learner"])
+    learner.load_state_dict(torch.load(ckpt_path, weights_only=False, map_location="cpu")["learner"])
     result = evaluate(envs, learner, episodes, greedy, seed)
     result.update({"task": cfg.task.name, "method": cfg.method.name, "seed": int(cfg.seed)})
     if write:  # keep what training recorded (train_prior, wall time), replace the evaluation

@@ -84,11 +84,11 @@ def evaluate(envs, learner, episodes: int, greedy: bool = True, seed: int = 0) -
     while running:
         idx = sorted(running)
         td = learner.obs_td([running[i][1] for i in idx])
-        td["prior_bias"] = torch.zeros(len(idx), n_actions)  # lambda = 0: no prior at deployment
+        td["prior_bias"] = torch.zeros(len(idx), n_actions, device=learner.device)  # lambda = 0: no prior
         if greedy:
             actions = learner.act(td, greedy=True)["action"].tolist()
         else:
-            probs = torch.softmax(learner.logits(td), -1)
+            probs = torch.softmax(learner.logits(td), -1).cpu()  # the generators are on the CPU
             actions = [int(torch.multinomial(probs[j], 1, generator=running[i][3])[0])
                        for j, i in enumerate(idx)]
         for i, a in zip(idx, actions):

@@ -20,6 +20,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from llmhrl.learners.schedules import lambda_at
 from llmhrl.priors.llm import PriorUnavailable
+from llmhrl.provenance import code_version
 from llmhrl.runner import build, resolvers  # noqa: F401  (config resolvers)
 from llmhrl.runner.entry import CONF_DIR  # noqa: F401  (re-exported: tests and tools compose with it)
 from llmhrl.runner.evaluate import evaluate, evaluate_fixed
@@ -133,6 +134,7 @@ def write_eval(out: Path, cfg: DictConfig, result: dict, provider, env_steps: in
         "train_env_steps": env_steps, "train_prior": provider.name if provider else None,
         "train_prior_is_language_model": provider.is_language_model if provider else None,
         "train_wall_s": time.perf_counter() - t0,
+        "code_version": code_version(),
     })
     (out / "eval.json").write_text(json.dumps(result, indent=2))
     return result
@@ -143,6 +145,10 @@ def _loop(cfg, collector, learner, provider, prior_fn, gen, budget, logger, bar,
     """Collect, update, log and checkpoint until the budget of primitive steps is spent."""
     iteration, hl_steps, episodes = counters
     prior_name = provider.name if provider else None
+    # a checkpoint every checkpoint_every iterations, but not more often than every
+    # checkpoint_interval_s seconds: it pickles the envs and the prior's memo, which grows
+    interval_s = float(OmegaConf.select(cfg, "train.checkpoint_interval_s", default=0) or 0)
+    last_ckpt = time.perf_counter()
     while collector.env_steps < budget:
         t0 = time.perf_counter()
         steps0 = collector.env_steps
@@ -175,8 +181,11 @@ def _loop(cfg, collector, learner, provider, prior_fn, gen, budget, logger, bar,
         logger.log(row)
         bar.update_to(collector.env_steps, success=f"{row['train_success'] or 0:.2f}",
                       sps=f"{row['steps_per_s']:.0f}", lam=f"{lam:.2f}")
-        if iteration % cfg.train.checkpoint_every == 0 or collector.env_steps >= budget:
+        due = (iteration % cfg.train.checkpoint_every == 0
+               and time.perf_counter() - last_ckpt >= interval_s)
+        if due or collector.env_steps >= budget:
             save_checkpoint(ckpt_path, learner, collector, gen, iteration, hl_steps, episodes, provider)
+            last_ckpt = time.perf_counter()
 
 
 def _prior_metrics(collector, provider) -> dict:
@@ -204,7 +213,7 @@ def save_checkpoint(path, learner, collector, gen, iteration, hl_steps, episodes
 def restore(path: Path, learner, gen: torch.Generator):
     """Load a checkpoint written by :func:`save_checkpoint` into ``learner`` and ``gen`` and the
     torch RNG; returns the collector it holds (wired to ``learner``) and the whole state."""
-    state = torch.load(path, weights_only=False)
+    state = torch.load(path, weights_only=False, map_location="cpu")  # copied to the learner's device
     learner.load_state_dict(state["learner"])
     collector = pickle.loads(state["collector"])
     collector.learner = learner
