@@ -51,3 +51,12 @@ def crash_on(monkeypatch, cls, method: str, call: int):
 
     monkeypatch.setattr(cls, method, crash)
     return lambda: monkeypatch.setattr(cls, method, real)
+
+
+def pytest_collection_modifyitems(config, items):
+    """Under ``pytest -n N --dist loadgroup`` (make test) a test file runs on one worker, as with
+    ``--dist loadfile``, except where a test names its own ``xdist_group`` (each documented
+    page's commands are one group, so pages of the README test run side by side)."""
+    for item in items:
+        if item.get_closest_marker("xdist_group") is None:
+            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::", 1)[0]))

@@ -1,7 +1,8 @@
-"""The README is tested: every ``llmhrl`` and ``make`` command in its fenced ``bash`` blocks (and
-in docs/, where there are any) runs as a user would type it, in document order in one working
-directory, in a tiny form: the same command with overrides appended that shrink budgets, seeds
-and episodes (how TorchRL's CI runs every sota-implementation).
+"""The README and the docs are tested: every ``llmhrl`` and ``make`` command in their fenced
+``bash`` blocks runs as a user would type it, each page's commands in document order in that
+page's own working directory, in a tiny form: the same command with overrides appended that
+shrink budgets, seeds and episodes (how TorchRL's CI runs every sota-implementation). A page's
+commands form one xdist group, so pages run side by side on the test workers.
 
 A command that needs what CI lacks (an API key, a robot, a cluster) is in ``NEEDS`` with the
 reason; each such entry is checked to still fail with its documented clear error, and where a
@@ -80,8 +81,12 @@ NEEDS = {
 }
 
 
+def doc_name(doc: Path) -> str:
+    return doc.relative_to(ROOT).as_posix()
+
+
 def documented_commands() -> list[tuple[str, str]]:
-    """(doc name, command) for every llmhrl / make command of the docs' fenced bash blocks."""
+    """(doc path, command) for every llmhrl / make command of the docs' fenced bash blocks."""
     out = []
     for doc in DOCS:
         block = None
@@ -94,7 +99,7 @@ def documented_commands() -> list[tuple[str, str]]:
                 text = "\n".join(block).replace("\\\n", " ")
                 for raw in text.splitlines():
                     for cmd in _split(raw):
-                        out.append((doc.name, cmd))
+                        out.append((doc_name(doc), cmd))
                 block = None
                 continue
             block.append(line)
@@ -206,8 +211,11 @@ def _tiny_make(args: list[str], wd: Workdir) -> list[str]:
     else:
         extra = [f"ARGS={sweep}", "PLOT_ARGS=--episodes 2"]
     user = [a for a in args[1:] if not a.startswith("ARGS=")]
-    if target == "reproduce-figures" and not user:  # every preset's _fast twin, as FAST=1
-        user = ["FAST=1"]
+    if target == "reproduce-figures" and not any(a.startswith(("FAST=", "FIGS=", "PRIOR=")) for a in user):
+        # the full presets with both priors: the cheapest one (FAST=1 runs every preset's twin)
+        user = ["FIGS=fig_uarm", *user]
+    if target == "reproduce-figures" and "FIGS=fig_uarm" in user and "FAST=1" not in user:
+        extra[0] += " " + " ".join(f"{k}={v}" for k, v in TINY_EPISODES.items())
     if any(a == "PRIOR=replay" for a in user):  # NEEDS: the PRIOR path, against the loopback server
         user = ["PRIOR=local", "FIGS=fig_uarm", "FAST=1"]
         extra[0] += f" prior.api_base={wd.server.url} prior.model=rule-model prior.mode=batched train.episodes=4"
@@ -243,8 +251,12 @@ def _check_after(cmd: str, wd: Workdir) -> None:
         rows = [json.loads(p.read_text().splitlines()[-1]) for p in sorted(wd.path.glob(
             "multirun/*/*/metrics.jsonl")) if "replay" in (json.loads(p.read_text().splitlines()[-1])["prior"] or "")]
         assert rows and all(r["prior_live_calls"] == 0 for r in rows)
-    if cmd.split() in (["make", "reproduce-figures"], ["make", "reproduce-figures", "FAST=1"]):
+    if cmd.split() == ["make", "reproduce-figures", "FAST=1"]:
         _check_fast_figures(wd)
+    if cmd.split() in (["make", "reproduce-figures"], ["make", "reproduce-figures", "FIGS=fig_uarm"]):
+        pngs = [p.parent.name for p in (wd.path / "figures" / "fig_uarm").rglob("uarm.png")]
+        for prior in ("minilm", "simulated"):  # the Makefile's two priors, one figure each
+            assert any(d.startswith(prior) for d in pngs), (prior, pngs)
     if "hydra/launcher=slurm" in cmd:  # what Slurm would receive: pickled jobs, one run dir each
         sweeps = sorted((wd.path / "multirun").glob("fig_minigrid"))
         assert sweeps and list(sweeps[0].rglob("*_submitted.pkl")), "no pickled submitit job"
@@ -254,9 +266,27 @@ COMMANDS = documented_commands()
 
 
 @pytest.fixture(scope="module")
-def workdir(tmp_path_factory):
-    with FakeLLMServer() as server:
-        yield Workdir(tmp_path_factory.mktemp("readme"), server)
+def server():
+    with FakeLLMServer() as s:
+        yield s
+
+
+@pytest.fixture(scope="module")
+def workdirs(tmp_path_factory, server):
+    """One working directory per page, made when the page's first command runs."""
+    made: dict[str, Workdir] = {}
+
+    def get(doc: str) -> Workdir:
+        if doc not in made:
+            made[doc] = Workdir(tmp_path_factory.mktemp(re.sub(r"\W", "_", doc)), server)
+        return made[doc]
+
+    return get
+
+
+@pytest.fixture
+def workdir(workdirs):
+    return workdirs("README.md")
 
 
 def test_the_docs_have_commands():
@@ -264,8 +294,10 @@ def test_the_docs_have_commands():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("doc,cmd", COMMANDS, ids=[f"{d}:{c[:70]}" for d, c in COMMANDS])
-def test_documented_command_runs_in_tiny_form(doc, cmd, workdir):
+@pytest.mark.parametrize("doc,cmd", [pytest.param(d, c, marks=pytest.mark.xdist_group(f"doc:{d}"))
+                                     for d, c in COMMANDS], ids=[f"{d}:{c[:70]}" for d, c in COMMANDS])
+def test_documented_command_runs_in_tiny_form(doc, cmd, workdirs):
+    workdir = workdirs(doc)
     if cmd in SKIPPED:
         pytest.skip(NEEDS[cmd])
     for argv in tiny(cmd, workdir):
@@ -325,5 +357,5 @@ def _check_fast_figures(wd: Workdir) -> None:
 
 
 def test_fast_figures_are_documented():
-    """The documented `make reproduce-figures` runs (tiny) as FAST=1: every preset, every plot."""
-    assert any(c.split()[:2] == ["make", "reproduce-figures"] and "PRIOR=" not in c for _, c in COMMANDS)
+    """The documented `make reproduce-figures FAST=1` runs every preset's twin, every plot."""
+    assert any(c.split() == ["make", "reproduce-figures", "FAST=1"] for _, c in COMMANDS)

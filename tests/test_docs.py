@@ -1,0 +1,81 @@
+"""The documentation site builds (``mkdocs build --strict``: a broken link fails), its references
+are generated from the code, and a results page generated from runs says what their eval.json says."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import yaml
+
+from tests.conftest import TINY, run_cli
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _nav_files(nav) -> list[str]:
+    out = []
+    for entry in nav:
+        for v in (entry.values() if isinstance(entry, dict) else [entry]):
+            out += _nav_files(v) if isinstance(v, list) else [v]
+    return out
+
+
+def test_mkdocs_build_strict(tmp_path):
+    env = {**os.environ, "NO_MKDOCS_2_WARNING": "1"}
+    r = subprocess.run([str(Path(sys.executable).parent / "mkdocs"), "build", "--strict", "-d", str(tmp_path)],
+                       cwd=ROOT, capture_output=True, text=True, env=env, timeout=300)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    cli = (tmp_path / "reference" / "cli" / "index.html").read_text()
+    for command in ("llmhrl train", "llmhrl prior inspect", "llmhrl skills pretrain", "llmhrl results"):
+        assert command in cli, command
+    config = (tmp_path / "reference" / "config" / "index.html").read_text()
+    for field in ("checkpoint_interval_s", "error_rate", "minibatch_size"):  # conf/ files' fields
+        assert field in config, field
+    assert "{{" not in cli + config  # every marker was replaced
+
+
+def test_every_page_is_in_the_nav():
+    cfg = yaml.safe_load((ROOT / "mkdocs.yml").read_text().replace("!!python", "#"))
+    nav = set(_nav_files(cfg["nav"]))
+    pages = {p.relative_to(ROOT / "docs").as_posix() for p in (ROOT / "docs").rglob("*.md")
+             if not p.relative_to(ROOT / "docs").as_posix().startswith("results/")}
+    assert pages - nav == set()
+    assert {p for p in nav if not (ROOT / "docs" / p).exists()} == set()
+
+
+def test_readme_is_short_and_its_links_exist():
+    text = (ROOT / "README.md").read_text()
+    assert len(text.splitlines()) <= 200
+    links = re.findall(r"\]\((docs/[^)#]+)", text)
+    assert links and [link for link in links if not (ROOT / link).exists()] == []
+
+
+def test_results_page_numbers_are_the_runs_eval_json(tmp_path):
+    from llmhrl.analysis.results import results_page
+
+    sweep = tmp_path / "sweep"
+    r = run_cli("train", "-m", "task=unlock_reach", "method=vanilla,oracle", "seed=0,1", *TINY,
+                "hydra.launcher.n_jobs=2", "train.torch_threads=1", f"hydra.sweep.dir={sweep}")
+    assert r.returncode == 0, r.stderr[-3000:]
+    page = results_page(sweep, tmp_path / "docs", command="llmhrl results sweep")
+    text = page.read_text()
+    assert "llmhrl results sweep" in text and "code version" in text
+    rows = {}
+    for line in text.split("## Every run", 1)[1].splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if len(cells) == 9 and cells[0] == "unlock_reach":
+            rows[cells[8].strip("`")] = cells
+    evals = {p.parent.name: json.loads(p.read_text()) for p in sweep.rglob("eval.json")}
+    assert len(evals) == 4 and set(rows) == set(evals)
+    for run, ev in evals.items():
+        task, method, prior, seed, success = rows[run][:5]
+        assert (task, method, int(seed)) == (ev["task"], ev["method"], ev["seed"])
+        assert float(success) == round(ev["success_rate"], 2)
+        assert ev["code_version"]  # every run records the code that trained it
+    assert list((tmp_path / "docs" / "sweep").rglob("*.png"))  # the figure beside the page
+    assert "](sweep/" in text  # and the page shows it
