@@ -248,6 +248,7 @@ def plot(
 def results(
     sweep_dirs: list[Path] = typer.Argument(..., help="sweep directories (or any directories holding runs)"),
     out: Path = typer.Option(Path("docs/results"), help="where the pages and their figures go"),
+    made_by: str = typer.Option(None, help="the command that ran the sweep, recorded on the page"),
 ) -> None:
     """Results pages for the docs, generated from runs: per sweep a markdown page with the
     figures and tables of `llmhrl plot` and every run's eval.json numbers, naming the command
@@ -256,7 +257,7 @@ def results(
 
     out.mkdir(parents=True, exist_ok=True)
     for d in sweep_dirs:
-        typer.echo(str(results_page(d, out, command=f"llmhrl results {d} --out {out}")))
+        typer.echo(str(results_page(d, out, command=f"llmhrl results {d} --out {out}", made_by=made_by)))
 
 
 @app.command()
