@@ -47,11 +47,12 @@ docs:
 	cd $(ROOT) && $(BIN)/mkdocs build --strict
 
 # the docs' results pages (docs/results/<sweep>.md and figures) from the sweeps under multirun/
+# (the full-budget ones: a FAST=1 sweep's tiny runs are a first look, not results)
+RESULT_SWEEPS = $(filter-out %_fast,$(wildcard $(ROOT)multirun/fig_* $(ROOT)multirun/prior_quality $(ROOT)multirun/learned_skills))
 docs-results:
-	@test -n "$(wildcard $(ROOT)multirun/fig_* $(ROOT)multirun/prior_quality $(ROOT)multirun/learned_skills)" || \
-	  { echo "docs-results: no sweep under $(ROOT)multirun/ (make reproduce-figures runs them)"; exit 1; }
-	@for d in $(wildcard $(ROOT)multirun/fig_* $(ROOT)multirun/prior_quality $(ROOT)multirun/learned_skills); do \
-	  $(BIN)/llmhrl results $$d --out $(ROOT)docs/results || exit 1; done
+	@test -n "$(strip $(RESULT_SWEEPS))" || \
+	  { echo "docs-results: no full-budget sweep under $(ROOT)multirun/ (make reproduce-figures runs them)"; exit 1; }
+	@for d in $(RESULT_SWEEPS); do $(BIN)/llmhrl results $$d --out $(ROOT)docs/results || exit 1; done
 
 bench:
 	$(BIN)/python $(ROOT)experiments/bench_option_env.py

@@ -40,7 +40,7 @@ def test_mkdocs_build_strict(tmp_path):
 
 
 def test_every_page_is_in_the_nav():
-    cfg = yaml.safe_load((ROOT / "mkdocs.yml").read_text().replace("!!python", "#"))
+    cfg = yaml.safe_load((ROOT / "mkdocs.yml").read_text())
     nav = set(_nav_files(cfg["nav"]))
     pages = {p.relative_to(ROOT / "docs").as_posix() for p in (ROOT / "docs").rglob("*.md")
              if not p.relative_to(ROOT / "docs").as_posix().startswith("results/")}

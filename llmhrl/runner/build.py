@@ -379,9 +379,10 @@ def keep_freed_memory(limit: int = 1 << 30) -> bool:
     the system (``mallopt`` M_MMAP_THRESHOLD and M_TRIM_THRESHOLD).
 
     Every minibatch allocates and frees the same few-MB tensors; by default each is a fresh
-    ``mmap`` whose pages fault in again. Measured on a 100k-step KeyCorridor v1 run (2-core CPU):
-    the update 1.3x and the whole run 1.23x faster. The process keeps its peak heap instead of
-    shrinking after it. A no-op where the C library is not glibc; returns whether it applied."""
+    ``mmap`` whose pages fault in again. On a 100k-step KeyCorridor v1 run (2-core CPU, under
+    cProfile, so a relative number) the PPO update took 29.5 s with it against 36.6 s without.
+    The process keeps its peak heap instead of shrinking after it. A no-op where the C library
+    is not glibc; returns whether it applied."""
     import ctypes
     import ctypes.util
 

@@ -65,7 +65,6 @@ def evaluate(envs, learner, episodes: int, greedy: bool = True, seed: int = 0) -
     after another), one batched forward per step for every running episode. Episode ``k`` has
     its layout seed and, when sampling, its own generator, both from ``(seed, k)``: its actions
     and result do not depend on how many run at once."""
-    envs = list(envs) if isinstance(envs, (list, tuple)) else [envs]
     n_actions = envs[0].n_actions
     steps0 = sum(e.env_steps for e in envs)
     records: list[tuple | None] = [None] * episodes
