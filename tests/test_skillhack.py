@@ -202,3 +202,14 @@ def test_wear_put_on_take_off_unlock_from_a_prepared_state():
     assert not env.unwrapped.find_items("robe")[0]["in_use"]
     assert run(env, "Unlock")["status"] == "success"
     assert "you succeed in unlocking the door" in env.l_traj
+
+
+def test_creating_levels_logs_no_nle_info(caplog):
+    """nle logs "Not saving any NLE data." at INFO per env: a FAST=1 sweep's log had 71 of them."""
+    import logging
+
+    with caplog.at_level(logging.INFO):
+        env = make_task("battle")
+        env.reset(seed=0)
+        env.reset(seed=1)
+    assert not [r for r in caplog.records if r.name.startswith("nle")]

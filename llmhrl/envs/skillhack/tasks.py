@@ -20,6 +20,7 @@ a checkpointed run resumes in the same game state.
 from __future__ import annotations
 
 import functools
+import logging
 
 import gymnasium as gym
 import numpy as np
@@ -28,6 +29,11 @@ from nle import nethack as nh
 
 from llmhrl.envs.skillhack import levels
 from llmhrl.envs.text import FixedGoal
+
+# nle logs "Not saving any NLE data." at INFO for every env it creates (once per episode's
+# level here): quiet unless the user set a level for it
+if logging.getLogger("nle").level == logging.NOTSET:
+    logging.getLogger("nle").setLevel(logging.WARNING)
 
 OBS_KEYS = ("glyphs", "chars", "blstats", "message", "inv_glyphs", "inv_strs", "inv_letters",
             "inv_oclasses", "tty_chars", "screen_descriptions")
