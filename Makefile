@@ -44,7 +44,7 @@ test-fast:
 
 # the documentation site (site/); CI builds it with --strict in the test suite (tests/test_docs.py)
 docs:
-	cd $(ROOT) && $(BIN)/mkdocs build --strict
+	cd $(ROOT) && NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
 
 # the docs' results pages (docs/results/<sweep>.md and figures) from the sweeps under multirun/
 # (the full-budget ones: a FAST=1 sweep's tiny runs are a first look, not results)
