@@ -6,7 +6,7 @@ ROOT := $(dir $(abspath $(lastword $(MAKEFILE_LIST))))
 VENV ?= $(ROOT).venv
 BIN := $(VENV)/bin
 
-.PHONY: install test test-fast bench reproduce-figures prior-quality pretrain-skills docs docs-results clean
+.PHONY: install test test-fast bench ship-answers reproduce-figures prior-quality pretrain-skills docs docs-results clean
 
 # make reproduce-figures            every figure preset (conf/experiment/fig_*.yaml): the paper's
 #                                   MiniGrid, Crafter, SkillHack and uArm comparisons, with the
@@ -53,6 +53,14 @@ docs-results:
 	@test -n "$(strip $(RESULT_SWEEPS))" || \
 	  { echo "docs-results: no full-budget sweep under $(ROOT)multirun/ (make reproduce-figures runs them)"; exit 1; }
 	@for d in $(RESULT_SWEEPS); do $(BIN)/llmhrl results $$d --out $(ROOT)docs/results || exit 1; done
+
+# the shipped model's answers in the shared cache (from the figure sweeps) -> llmhrl/priors/shipped/,
+# merged with those already shipped; prior=smollm answers from them what the cache lacks
+SHIPPED_ANSWERS ?= $(ROOT)llmhrl/priors/shipped/smollm_answers.jsonl.gz
+ship-answers:
+	mkdir -p $(dir $(SHIPPED_ANSWERS))
+	$(BIN)/llmhrl prior export $(SHIPPED_ANSWERS) prior=smollm --provider smollm \
+	  --model SmolLM2-135M-Instruct.Q4_1.gguf --merge
 
 bench:
 	$(BIN)/python $(ROOT)experiments/bench_option_env.py

@@ -155,12 +155,15 @@ def prior_warm(
 
 @prior_app.command("export")
 def prior_export(
-    file: Path = typer.Argument(..., help="JSONL file to write"),
+    file: Path = typer.Argument(..., help="JSONL file to write (gzipped where it ends in .gz)"),
     overrides: list[str] = _OVERRIDES,
+    provider: str = typer.Option(None, help="only this provider's answers (e.g. smollm)"),
+    model: str = typer.Option(None, help="only this model's answers (the identity's model field)"),
+    merge: bool = typer.Option(False, help="keep the answers already in FILE"),
 ) -> None:
     """Write every cached answer to a JSONL file that prior=replay prior.file=FILE reads."""
     cache = _cache(overrides)
-    n = cache.export(file)
+    n = cache.export(file, provider=provider, model=model, merge=merge)
     typer.echo(f"exported {n} answers from {cache.directory} to {file}")
 
 

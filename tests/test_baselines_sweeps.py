@@ -82,13 +82,13 @@ def test_finished_sweep_is_skipped_when_rerun(tmp_path):
 
 
 def _synthetic_run(root, task, method, seed, success, curve=None, prior="minilm(all-MiniLM-L6-v2)",
-                   skills="planner"):
-    d = root / f"{task}_{method}_{skills}_seed{seed}"
-    d.mkdir(parents=True)
+                   skills="planner", lm=False):
     uses_prior = method in ("llmxhrl", "saycan")
+    d = root / f"{task}_{method}_{skills}_{prior.split('(')[0] if uses_prior else 'none'}_seed{seed}"
+    d.mkdir(parents=True)
     (d / "eval.json").write_text(json.dumps({
         "task": task, "method": method, "seed": seed, "success_rate": success,
-        "train_prior": prior if uses_prior else None}))
+        "train_prior": prior if uses_prior else None, "train_prior_is_language_model": lm and uses_prior}))
     (d / "config.yaml").write_text(f"prior:\n  name: minilm\ntrain:\n  env_steps: 1000\nskills:\n  name: {skills}\n")
     if curve is not None:
         rows = [{"env_steps": 100 * (i + 1), "train_success": s, "prior": prior if uses_prior else None}
@@ -121,6 +121,31 @@ def test_plot_draws_figures_and_tables_from_a_synthetic_sweep(tmp_path):
     assert any("Oracle" in line and "1.00" in line for line in table.splitlines())
     assert len(written) == 3
     assert iqm([0.2, 0.9, 1.0, 1.0]) == pytest.approx(0.95)
+
+
+def test_prior_accuracy_plot_places_each_prior_at_its_measured_top1(tmp_path):
+    sweep = tmp_path / "sweep"
+    priors = {"smollm(SmolLM2-135M-Instruct.Q4_1)": (0.25, [0.3, 0.5], True),
+              "minilm(all-MiniLM-L6-v2)": (0.5, [0.9, 1.0], False)}
+    for prior, (_, finals, lm) in priors.items():
+        for seed, final in enumerate(finals):
+            _synthetic_run(sweep, "unlock_reach", "llmxhrl", seed, final, [0.0, 1.0], prior=prior, lm=lm)
+    _synthetic_run(sweep, "unlock_reach", "vanilla", 0, 0.2, [0.0, 0.0])
+    asked = []
+
+    def top1(task, runs):
+        named = {r["prior"] for r in runs if r["prior"]}
+        assert len(named) == 1  # one prior's runs at a time (with the runs that use none)
+        asked.append(named.pop())
+        return {"top1_accuracy": priors[asked[-1]][0], "yes_precision": 0.5, "yes_recall": 0.5}
+
+    written = make_figures(sweep, tmp_path / "fig", top1)
+    md = (tmp_path / "fig" / "prior_accuracy.md").read_text()
+    assert "| unlock_reach | 1000 steps | LLMxHRL (ours) | smollm(SmolLM2-135M-Instruct.Q4_1) | yes | 0.25 | 2 | 0.40 |" in md
+    assert "| minilm(all-MiniLM-L6-v2) | no | 0.50 | 2 | 0.95 |" in md
+    assert "| Vanilla HRL | (none) | - | - | 1 | 0.20 |" in md
+    assert (tmp_path / "fig" / "prior_accuracy.png").stat().st_size > 1000
+    assert sorted(set(asked)) == sorted(priors) and tmp_path / "fig" / "prior_accuracy.png" in written
 
 
 def test_plot_shows_learned_skill_runs_as_their_own_line(tmp_path):

@@ -13,7 +13,7 @@ import pytest
 
 from llmhrl.priors.answers import parse_batched, parse_yes_no, soft_yes
 from llmhrl.priors.base import PriorQuery
-from llmhrl.priors.cache import ResponseCache
+from llmhrl.priors.cache import CacheError, ResponseCache, read_records
 from llmhrl.priors.llm import PriorUnavailable
 from llmhrl.priors.prompts import PromptSet
 from llmhrl.runner import build
@@ -375,6 +375,22 @@ def test_export_import_round_trip(server, cache_dir, tmp_path):
     f.write_text(f.read_text() + "{not json\n")
     with pytest.raises(Exception, match="a.jsonl:2"):
         ResponseCache(tmp_path / "third").import_(f)
+
+
+def test_gzip_export_filters_merges_and_a_corrupt_file_is_a_clear_error(tmp_path):
+    c = ResponseCache(tmp_path / "c")
+    for i, prov in enumerate(("smollm", "local", "smollm")):
+        c.set(f"k{i}", {"key": f"k{i}", "prompt": "p", "identity": {"provider": prov, "model": "m"},
+                        "response": {"p_yes": [0.5]}})
+    f = tmp_path / "a.jsonl.gz"
+    assert c.export(f, provider="smollm") == 2
+    assert sorted(r["key"] for r in read_records(f)) == ["k0", "k2"]
+    assert c.export(f, provider="local", merge=True) == 3 and c.export(f, provider="local") == 1
+    assert c.export(f, provider="smollm", model="other") == 0
+    c.export(f)
+    f.write_bytes(f.read_bytes()[:-20])  # truncated
+    with pytest.raises(CacheError, match="a.jsonl.gz is unreadable"):
+        list(read_records(f))
 
 
 def test_cache_is_bounded_in_size(tmp_path):

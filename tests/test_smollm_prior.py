@@ -95,13 +95,24 @@ def test_answers_are_cached_by_model_hash_and_a_second_seed_hits(tmp_path, monke
     monkeypatch.setenv("LLMHRL_CACHE_DIR", str(tmp_path / "cache"))
     from llmhrl.runner.train import train
 
-    a = train(make_cfg(*TINY, "prior=smollm", "train.env_steps=400", "seed=0"), tmp_path / "s0")
+    live = ("prior=smollm", "prior.shipped=false", "train.env_steps=400", "seed=0")
+    a = train(make_cfg(*TINY, *live), tmp_path / "s0")
     rows0 = [json.loads(x) for x in (tmp_path / "s0" / "metrics.jsonl").read_text().splitlines()]
     assert rows0[-1]["prior_live_calls"] > 0 and a["prior_queries"] == 0  # eval asks no prior
     assert a["train_prior"].startswith("smollm(") and a["train_prior_is_language_model"] is True
-    train(make_cfg(*TINY, "prior=smollm", "train.env_steps=400", "seed=0"), tmp_path / "again")
+    train(make_cfg(*TINY, *live), tmp_path / "again")
     rows = [json.loads(x) for x in (tmp_path / "again" / "metrics.jsonl").read_text().splitlines()]
     assert rows[-1]["prior_live_calls"] == 0 and rows[-1]["prior_cache_hits"] == rows0[-1]["prior_live_calls"]
+    # shipped answers (`make ship-answers` writes the package's): an empty cache asks the model nothing
+    from llmhrl.priors.cache import ResponseCache
+
+    ship = tmp_path / "answers.jsonl.gz"
+    assert ResponseCache(tmp_path / "cache").export(ship, provider="smollm") == rows0[-1]["prior_live_calls"]
+    monkeypatch.setenv("LLMHRL_CACHE_DIR", str(tmp_path / "empty"))
+    train(make_cfg(*TINY, *live[:1], f"prior.shipped={ship}", *live[2:]), tmp_path / "shipped")
+    last = json.loads((tmp_path / "shipped" / "metrics.jsonl").read_text().splitlines()[-1])
+    assert last["prior_live_calls"] == 0 and last["prior_cache_hits"] == 0
+    assert last["prior_shipped_hits"] == rows0[-1]["prior_live_calls"]
     # the key names the model file by content: another dtype is another identity
     p = SmolLMPrior(build._prompts(make_cfg()), dtype="float32", device="cpu")
     assert p.identity["model_sha256"] and p.identity["dtype"] == "float32"

@@ -15,3 +15,6 @@ skill_text: null       # paper (pick:green:key) | phrase (pick up the green key)
 cache: true            # the shared disk cache of answers (keyed by the model file's sha256)
 cache_dir: null        # default: $LLMHRL_CACHE_DIR, else the user's cache dir (~/.cache/llmhrl/prior)
 cache_size_gb: 2
+shipped: true          # what the cache lacks, answer from the answers shipped with llmhrl (the figure sweeps',
+                       # llmhrl/priors/shipped/), counted as prior_shipped_hits; false: ask the model;
+                       # or a file of `llmhrl prior export FILE.jsonl.gz --provider smollm`

@@ -276,6 +276,65 @@ def episode_bars(runs: list[dict], prior: str, out: Path, accuracy: dict | None 
     return [*paths, out / "uarm.md"]
 
 
+def prior_accuracy_plot(runs: list[dict], out: Path, accuracy_fn) -> list[Path]:
+    """Final success against each prior's measured top-1 accuracy, across every prior of the
+    sweep (language models filled, stand-ins hollow), llmxhrl and saycan, vanilla as the floor:
+    one panel per task (per task and episode budget for episode-budgeted runs)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    panels = sorted({(r["task"], r["episodes"]) for r in runs})
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.6), squeeze=False)
+    lines = ["| task | budget | method | prior | language model | top-1 accuracy | seeds | final success |",
+             "|---|---|---|---|---|---|---|---|"]
+    for ax, (task, eps) in zip(axes[0], panels):
+        here = [r for r in runs if r["task"] == task and r["episodes"] == eps]
+        budget = f"{eps} episodes" if eps else f"{here[0]['budget']} steps" if here and here[0]["budget"] else "-"
+        for m in ("llmxhrl", "saycan"):
+            for prior in sorted({r["prior"] for r in here if r["method"] == m and r["prior"]}):
+                rs = [r for r in here if r["method"] == m and r["prior"] == prior]
+                acc = accuracy_fn(task, rs)
+                top1 = acc.get("top1_accuracy") if isinstance(acc, dict) else acc
+                lm = bool(rs[0]["eval"].get("train_prior_is_language_model"))
+                y = float(np.mean([r["eval"]["success_rate"] for r in rs]))
+                lines.append(f"| {task} | {budget} | {LABELS[m]} | {prior} | {'yes' if lm else 'no'} | "
+                             f"{'-' if top1 is None else f'{top1:.2f}'} | {len(rs)} | {y:.2f} |")
+                if top1 is None:
+                    continue
+                ax.plot([top1], [y], "o" if m == "llmxhrl" else "s", markersize=7, color=COLORS[m],
+                        markerfacecolor=COLORS[m] if lm else "white")
+                ax.annotate(prior.split("(")[0] + ("" if "(" not in prior or lm else
+                            prior[prior.index("("):].replace("error_rate=", "e=")),
+                            (top1, y), textcoords="offset points", xytext=(4, 4), fontsize=6)
+        van = [r["eval"]["success_rate"] for r in here if r["method"] == "vanilla"]
+        if van:
+            ax.axhline(np.mean(van), color=COLORS["vanilla"], linestyle="--", label=LABELS["vanilla"])
+            lines.append(f"| {task} | {budget} | {LABELS['vanilla']} | (none) | - | - | {len(van)} | "
+                         f"{np.mean(van):.2f} |")
+        ax.plot([], [], "o", color=COLORS["llmxhrl"], label=LABELS["llmxhrl"])
+        ax.plot([], [], "s", color=COLORS["saycan"], label=LABELS["saycan"])
+        ax.plot([], [], "o", color="gray", markerfacecolor="white", label="hollow: not a language model")
+        ax.set_xlim(-0.02, 1.05)
+        ax.set_ylim(-0.02, 1.05)
+        ax.set_xlabel("prior's top-1 accuracy (prior inspect, seeds 500000+)")
+        ax.set_ylabel("final success")
+        ax.set_title(f"{task} ({budget})", fontsize=8)
+        ax.legend(fontsize=6, loc="lower right")
+    fig.suptitle("Where each prior stands: success against its measured top-1 accuracy", fontsize=9)
+    fig.tight_layout()
+    paths = [out / "prior_accuracy.png", out / "prior_accuracy.pdf"]
+    for p in paths:
+        fig.savefig(p, dpi=150)
+    plt.close(fig)
+    (out / "prior_accuracy.md").write_text(
+        "Final success against the prior's top-1 accuracy along oracle trajectories (`llmhrl prior "
+        "inspect`, seeds 500000+). \"language model\": the prior's answers come from a language model "
+        "answering the question (simulated and minilm are stand-ins).\n\n" + "\n".join(lines) + "\n")
+    return [*paths, out / "prior_accuracy.md"]
+
+
 def make_figures(root: Path, out: Path, accuracy_fn=None) -> list[Path]:
     """All figures and tables of a sweep directory into ``out``. ``accuracy_fn(task, runs)``
     returns the prior's measured accuracy (or None) for the titles and tables."""
@@ -287,6 +346,7 @@ def make_figures(root: Path, out: Path, accuracy_fn=None) -> list[Path]:
             len({r["error_rate"] for r in runs if r["error_rate"] is not None}) > 1:
         return prior_quality_plot(runs, out)
     priors = sorted({r["prior"] for r in runs if r["prior"]})
+    extra = prior_accuracy_plot(runs, out, accuracy_fn) if accuracy_fn and len(priors) > 1 else []
     if all(r["episodes"] is not None or not r["rows"] for r in runs) and any(r["episodes"] for r in runs):
         # episode-budgeted runs (the tabular uArm tasks): bars after each budget
         written = []
@@ -301,8 +361,8 @@ def make_figures(root: Path, out: Path, accuracy_fn=None) -> list[Path]:
                     a = accuracy_fn(task, [r for r in group if r["task"] == task])
                     accuracy[task] = a.get("top1_accuracy") if isinstance(a, dict) else a
             written += episode_bars(group, prior or "none", sub, accuracy)
-        return written
-    written = []
+        return written + extra
+    written = extra
     for prior in priors or [None]:
         group = [r for r in runs if r["prior"] in (prior, None)]
         sub = out / _slug(prior) if len(priors) > 1 else out

@@ -43,6 +43,7 @@ class PriorStats:
     memo_hits: int = 0  # decisions answered from this run's memory
     calls: int = 0  # model requests the other decisions needed
     cache_hits: int = 0  # requests answered by the disk cache or a replay file
+    shipped_hits: int = 0  # requests answered by the answers shipped inside llmhrl (prior=smollm)
     live_calls: int = 0  # requests that ran the model / reached the server
     prompt_tokens: int = 0
     completion_tokens: int = 0

@@ -13,6 +13,7 @@ the cache can be exported to a JSONL file that the ``replay`` prior reads.
 from __future__ import annotations
 
 import contextlib
+import gzip
 import hashlib
 import json
 import os
@@ -94,16 +95,18 @@ class ResponseCache:
             if isinstance(rec, dict) and "prompt" in rec:
                 yield rec
 
-    def export(self, path: str | Path) -> int:
-        """Write every record as one JSON line; returns how many."""
-        n = 0
-        tmp = Path(str(path) + ".tmp")
-        with tmp.open("w") as f:
-            for rec in sorted(self.records(), key=lambda r: r["key"]):
-                f.write(json.dumps(rec, sort_keys=True) + "\n")
-                n += 1
-        tmp.replace(path)
-        return n
+    def export(self, path: str | Path, provider: str | None = None, model: str | None = None,
+               merge: bool = False) -> int:
+        """Write every record (of ``provider`` and ``model`` only, where given) as one JSON line,
+        gzipped where ``path`` ends in ``.gz``; ``merge`` keeps the records already in ``path``.
+        Returns how many the file holds."""
+        recs = {r["key"]: r for r in read_records(path)} if merge and Path(path).exists() else {}
+        for rec in self.records():
+            ident = rec.get("identity", {})
+            if (provider is None or ident.get("provider") == provider) and (model is None or ident.get("model") == model):
+                recs[rec["key"]] = rec
+        write_records(path, recs.values())
+        return len(recs)
 
     def import_(self, path: str | Path) -> int:
         """Add the records of an exported file (existing keys are kept); returns how many new."""
@@ -118,19 +121,38 @@ class ResponseCache:
         self._cache.close()
 
 
+def _open(path: Path, mode: str):
+    return gzip.open(path, mode + "t", encoding="utf-8") if path.suffix == ".gz" else path.open(mode)
+
+
+def write_records(path: str | Path, records) -> None:
+    """Records as sorted JSON lines (gzip where ``path`` ends in ``.gz``), written atomically."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp" + path.suffix)
+    with _open(tmp, "w") as f:
+        for rec in sorted(records, key=lambda r: r["key"]):
+            f.write(json.dumps(rec, sort_keys=True) + "\n")
+    tmp.replace(path)
+
+
 def read_records(path: str | Path) -> Iterator[dict]:
-    """Records of an exported JSONL file; a malformed line fails with its line number."""
+    """Records of an exported JSONL file (or .jsonl.gz); a malformed line fails with its line number."""
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"replay file {path} does not exist; write one with `llmhrl prior export`")
-    with path.open() as f:
-        for i, line in enumerate(f, 1):
-            if not line.strip():
-                continue
-            try:
-                rec = json.loads(line)
-                rec["key"], rec["prompt"], rec["identity"], rec["response"]
-            except (json.JSONDecodeError, KeyError, TypeError) as e:
-                raise CacheError(f"{path}:{i} is not a prior record ({e}); the file is corrupt or "
-                                 f"not written by `llmhrl prior export`") from e
-            yield rec
+    i = 0
+    try:
+        with _open(path, "r") as f:
+            for i, line in enumerate(f, 1):
+                if not line.strip():
+                    continue
+                try:
+                    rec = json.loads(line)
+                    rec["key"], rec["prompt"], rec["identity"], rec["response"]
+                except (json.JSONDecodeError, KeyError, TypeError) as e:
+                    raise CacheError(f"{path}:{i} is not a prior record ({e}); the file is corrupt or "
+                                     f"not written by `llmhrl prior export`") from e
+                yield rec
+    except (EOFError, OSError, UnicodeDecodeError) as e:  # a truncated or non-gzip .gz file
+        raise CacheError(f"{path} is unreadable after line {i} ({e}); the file is corrupt or not "
+                         f"written by `llmhrl prior export`") from e

@@ -45,6 +45,19 @@ from llmhrl.priors.prompts import TEMPLATE_VERSION, PromptSet, context
 
 WHEEL_MODEL = "SmolLM2-135M-Instruct.Q4_1.gguf"
 CONTENT_FREE_GOAL = "N/A"
+# the answers that the figure sweeps got from the shipped model, keyed as the disk cache is
+# (model file hash, template version, full prompt): `make ship-answers` writes it
+SHIPPED_ANSWERS = Path(__file__).parent / "shipped" / "smollm_answers.jsonl.gz"
+
+
+@functools.lru_cache(maxsize=4)
+def shipped_answers(path: str) -> dict[str, np.ndarray]:
+    """key -> P(yes) of a shipped answers file (empty where there is none)."""
+    from llmhrl.priors.cache import read_records
+
+    if not Path(path).exists():
+        return {}
+    return {r["key"]: np.asarray(r["response"]["p_yes"], dtype=np.float64) for r in read_records(path)}
 
 
 def shipped_model() -> Path:
@@ -282,7 +295,8 @@ class SmolLMPrior(PriorProvider):
 
     def __init__(self, prompts: PromptSet, path: str | None = None, soft: bool = True,
                  dtype: str = "float32", device: str = "auto", threads: int | None = None,
-                 batch_size: int = 64, calibrate: bool = False, skill_text=None, cache=None):
+                 batch_size: int = 64, calibrate: bool = False, skill_text=None, cache=None,
+                 shipped: str | Path | None = SHIPPED_ANSWERS):
         super().__init__()
         self.path = str(Path(path).expanduser()) if path else str(shipped_model())
         if not Path(self.path).exists():
@@ -293,6 +307,7 @@ class SmolLMPrior(PriorProvider):
         self.threads, self.batch_size = threads, int(batch_size)
         self.skill_text = skill_text or (lambda s: s)
         self.cache = cache
+        self.shipped = str(shipped) if shipped else None
         model_name = Path(self.path).stem if Path(self.path).is_file() else Path(self.path).name
         self.name = f"smollm({model_name})" if path is None else f"local-llm({model_name})"
         self._scorer: Scorer | None = None
@@ -345,9 +360,13 @@ class SmolLMPrior(PriorProvider):
         key = request_key(self.identity, fixed + middle + "\n".join(rem))
         rec = self.cache.get(key) if self.cache is not None else None
         self.stats.calls += 1
+        shipped = shipped_answers(self.shipped).get(key) if rec is None and self.shipped else None
         if rec is not None:
             self.stats.cache_hits += 1
             p = np.asarray(rec["response"]["p_yes"], dtype=np.float64)
+        elif shipped is not None:
+            self.stats.shipped_hits += 1
+            p = shipped
         else:
             before = self._scorer.tokens if self._scorer is not None else 0
             p = self.p_yes(query)

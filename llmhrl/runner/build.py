@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import fields
+from pathlib import Path
 
 import torch
 from omegaconf import DictConfig, OmegaConf
@@ -81,8 +82,6 @@ def check(cfg: DictConfig) -> None:
     if cfg.method.use_prior and cfg.prior.get("preflight", False):
         check_prior_access(cfg)  # a missing key fails here, before anything is built
     if cfg.method.use_prior and cfg.prior.name == "smollm":
-        from pathlib import Path
-
         from llmhrl.priors.prompts import skill_text
         from llmhrl.priors.smollm import shipped_model
 
@@ -94,6 +93,7 @@ def check(cfg: DictConfig) -> None:
                                         f"transformers model directory)")
             resolve_device(str(cfg.prior.device), "prior.device")
             skill_text(_skill_text_style(cfg))
+            _shipped_file(cfg.prior.get("shipped", True), None)
         except (FileNotFoundError, ValueError) as e:
             raise ConfigError(str(e)) from None
 
@@ -157,7 +157,7 @@ def smollm_prior(cfg: DictConfig) -> PriorProvider:
     through the shared disk cache."""
     from llmhrl.priors.cache import CacheError, ResponseCache, default_dir
     from llmhrl.priors.prompts import skill_text
-    from llmhrl.priors.smollm import SmolLMPrior
+    from llmhrl.priors.smollm import SHIPPED_ANSWERS, SmolLMPrior
 
     p = cfg.prior
     style = _skill_text_style(cfg)
@@ -167,9 +167,23 @@ def smollm_prior(cfg: DictConfig) -> PriorProvider:
         cache = ResponseCache(default_dir(p.cache_dir), p.cache_size_gb) if p.cache else None
         return SmolLMPrior(_prompts(cfg).with_skill_text(fn), path=p.path, soft=p.soft, dtype=p.dtype,
                            device=p.device, threads=threads if isinstance(threads, int) else None,
-                           batch_size=p.batch_size, calibrate=p.calibrate, skill_text=fn, cache=cache)
+                           batch_size=p.batch_size, calibrate=p.calibrate, skill_text=fn, cache=cache,
+                           shipped=_shipped_file(p.get("shipped", True), SHIPPED_ANSWERS))
     except (CacheError, FileNotFoundError, ValueError) as e:
         raise ConfigError(str(e)) from None
+
+
+def _shipped_file(value, default):
+    """prior.shipped: true (the answers shipped with llmhrl), false (none) or a file's path."""
+    if value is True or str(value).lower() == "true":
+        return default
+    if value in (None, False) or str(value).lower() in ("false", "none", "null", ""):
+        return None
+    path = Path(str(value)).expanduser()
+    if not path.exists():
+        raise FileNotFoundError(f"prior.shipped={value} does not exist; pass true (the answers shipped with "
+                                f"llmhrl), false, or a file written by `llmhrl prior export FILE.jsonl.gz`")
+    return path
 
 
 def _prompts(cfg: DictConfig):
