@@ -205,22 +205,10 @@ def prior_inspect(
     typer.echo(json.dumps(result, indent=2))
 
 
-@app.command()
-def plot(
-    sweep_dir: Path = typer.Argument(..., help="a sweep directory (or any directory holding runs)"),
-    out: Path = typer.Option(None, help="output directory (default: figures/<sweep dir name>)"),
-    accuracy: bool = typer.Option(True, help="measure each task's prior with `prior inspect` for the titles"),
-    episodes: int = typer.Option(20, help="oracle episodes for the prior's measured accuracy"),
-) -> None:
-    """Success against primitive steps (mean over seeds, 95% bootstrap band; oracle and saycan as
-    lines) and a markdown table per task: final success, IQM with CI, steps to 50% / 90%."""
-    from llmhrl.analysis.figures import make_figures
-
-    out = out or Path("figures") / sweep_dir.name
+def _accuracy_fn(out: Path, episodes: int):
+    """``(task, runs) -> prior inspect`` of the runs' prior (cached as a JSON file in ``out``)."""
 
     def measured(task, runs):
-        if not accuracy:
-            return None
         import yaml
 
         from llmhrl.runner.prior_tools import compose_cfg, inspect
@@ -243,7 +231,23 @@ def plot(
         cache.write_text(json.dumps(result, indent=2))
         return result
 
-    for p in make_figures(sweep_dir, out, measured):
+    return measured
+
+
+@app.command()
+def plot(
+    sweep_dir: Path = typer.Argument(..., help="a sweep directory (or any directory holding runs)"),
+    out: Path = typer.Option(None, help="output directory (default: figures/<sweep dir name>)"),
+    accuracy: bool = typer.Option(True, help="measure each task's prior with `prior inspect` for the titles"),
+    episodes: int = typer.Option(20, help="oracle episodes for the prior's measured accuracy"),
+) -> None:
+    """Success against primitive steps (mean over seeds, 95% bootstrap band; oracle and saycan as
+    lines) and a markdown table per task: final success, IQM with CI, steps to 50% / 90%. Where
+    the sweep holds several priors, also success against each prior's measured top-1 accuracy."""
+    from llmhrl.analysis.figures import make_figures
+
+    out = out or Path("figures") / sweep_dir.name
+    for p in make_figures(sweep_dir, out, _accuracy_fn(out, episodes) if accuracy else None):
         typer.echo(str(p))
 
 
@@ -252,6 +256,9 @@ def results(
     sweep_dirs: list[Path] = typer.Argument(..., help="sweep directories (or any directories holding runs)"),
     out: Path = typer.Option(Path("docs/results"), help="where the pages and their figures go"),
     made_by: str = typer.Option(None, help="the command that ran the sweep, recorded on the page"),
+    accuracy: bool = typer.Option(True, help="measure each prior with `prior inspect` (titles, and "
+                                             "success against top-1 where a sweep holds several priors)"),
+    episodes: int = typer.Option(20, help="oracle episodes for the prior's measured accuracy"),
 ) -> None:
     """Results pages for the docs, generated from runs: per sweep a markdown page with the
     figures and tables of `llmhrl plot` and every run's eval.json numbers, naming the command
@@ -260,7 +267,9 @@ def results(
 
     out.mkdir(parents=True, exist_ok=True)
     for d in sweep_dirs:
-        typer.echo(str(results_page(d, out, command=f"llmhrl results {d} --out {out}", made_by=made_by)))
+        fn = _accuracy_fn(out / d.name, episodes) if accuracy else None
+        typer.echo(str(results_page(d, out, command=f"llmhrl results {d} --out {out}", made_by=made_by,
+                                    accuracy_fn=fn)))
 
 
 @app.command()

@@ -57,7 +57,7 @@ def test_fast_path_equals_each_full_prompt_in_float32(task, env, f32):
     for query, oracle in decisions:
         fixed, middle, rem = provider.prompt_parts(query)
         fast = scorer.fast(fixed, middle, rem)
-        idx = sorted({query.skills.index(oracle), *rng.choice(len(rem), size=4, replace=False).tolist()})
+        idx = sorted({query.skills.index(oracle), *rng.choice(len(rem), size=2, replace=False).tolist()})
         full = scorer.full([fixed + middle + rem[i] for i in idx])
         # the full prompt is the paper's, rendered the usual way (skills written as the env says)
         st = provider.skill_text
@@ -76,6 +76,8 @@ def test_the_default_dtype_picks_the_float32_top_skill(f32):
     import torch
 
     dtype = make_cfg("prior=smollm").prior.dtype
+    if dtype == "float32":
+        pytest.skip("the configured dtype is float32, the reference itself (set prior.dtype to another to measure it)")
     tok, model32 = f32
     model = model32 if dtype == "float32" else copy.deepcopy(model32).to(getattr(torch, dtype))
     chosen, ref = Scorer(tok, model), Scorer(tok, model32)

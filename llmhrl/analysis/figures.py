@@ -342,8 +342,9 @@ def make_figures(root: Path, out: Path, accuracy_fn=None) -> list[Path]:
     if not runs:
         raise FileNotFoundError(f"no finished runs (eval.json) under {root}")
     out.mkdir(parents=True, exist_ok=True)
-    if any(r["error_rate"] is not None and r["method"] in ("llmxhrl", "saycan") for r in runs) and \
-            len({r["error_rate"] for r in runs if r["error_rate"] is not None}) > 1:
+    with_prior = [r for r in runs if r["method"] in ("llmxhrl", "saycan")]
+    if with_prior and all(r["error_rate"] is not None for r in with_prior) and \
+            len({r["error_rate"] for r in with_prior}) > 1:  # the simulated prior's error rates only
         return prior_quality_plot(runs, out)
     priors = sorted({r["prior"] for r in runs if r["prior"]})
     extra = prior_accuracy_plot(runs, out, accuracy_fn) if accuracy_fn and len(priors) > 1 else []
