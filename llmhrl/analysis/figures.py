@@ -305,16 +305,19 @@ def prior_accuracy_plot(runs: list[dict], out: Path, accuracy_fn) -> list[Path]:
                     continue
                 ax.plot([top1], [y], "o" if m == "llmxhrl" else "s", markersize=7, color=COLORS[m],
                         markerfacecolor=COLORS[m] if lm else "white")
-                ax.annotate(prior.split("(")[0] + ("" if "(" not in prior or lm else
-                            prior[prior.index("("):].replace("error_rate=", "e=")),
-                            (top1, y), textcoords="offset points", xytext=(4, 4), fontsize=6)
+                short = prior.split("(")[0]
+                if "error_rate=" in prior:
+                    short += prior[prior.index("("):].replace("error_rate=", "e=")
+                ax.annotate(short, (top1, y), textcoords="offset points", xytext=(4, 4 if m == "llmxhrl" else -9),
+                            fontsize=6, rotation=20)
         van = [r["eval"]["success_rate"] for r in here if r["method"] == "vanilla"]
         if van:
             ax.axhline(np.mean(van), color=COLORS["vanilla"], linestyle="--", label=LABELS["vanilla"])
             lines.append(f"| {task} | {budget} | {LABELS['vanilla']} | (none) | - | - | {len(van)} | "
                          f"{np.mean(van):.2f} |")
-        ax.plot([], [], "o", color=COLORS["llmxhrl"], label=LABELS["llmxhrl"])
-        ax.plot([], [], "s", color=COLORS["saycan"], label=LABELS["saycan"])
+        for m, marker in (("llmxhrl", "o"), ("saycan", "s")):
+            if any(r["method"] == m for r in here):
+                ax.plot([], [], marker, color=COLORS[m], label=LABELS[m])
         ax.plot([], [], "o", color="gray", markerfacecolor="white", label="hollow: not a language model")
         ax.set_xlim(-0.02, 1.05)
         ax.set_ylim(-0.02, 1.05)
