@@ -79,3 +79,16 @@ def test_results_page_numbers_are_the_runs_eval_json(tmp_path):
         assert ev["code_version"]  # every run records the code that trained it
     assert list((tmp_path / "docs" / "sweep").rglob("*.png"))  # the figure beside the page
     assert "](sweep/" in text  # and the page shows it
+
+
+def test_getting_started_lists_every_config_group_option():
+    """The config-group table of docs/getting-started.md names every file of conf/<group>/ (a
+    provider added to conf/prior/ must appear there too)."""
+    rows = {}
+    for line in (ROOT / "docs" / "getting-started.md").read_text().splitlines():
+        m = re.match(r"\| `([\w/]+)` \| (.*?) \|", line)
+        if m:
+            rows[m.group(1)] = set(re.findall(r"`([\w.-]+)`", m.group(2)))
+    for group in ("env", "task", "method", "prior", "experiment", "skills", "learner", "logger"):
+        options = {p.stem for p in (ROOT / "conf" / group).glob("*.yaml") if not p.stem.startswith("_")}
+        assert options <= rows[group] | {"none"}, (group, sorted(options - rows[group]))
