@@ -146,6 +146,7 @@ def test_prior_accuracy_plot_places_each_prior_at_its_measured_top1(tmp_path):
     assert "| Vanilla HRL | (none) | - | - | 1 | 0.20 |" in md
     assert (tmp_path / "fig" / "prior_accuracy.png").stat().st_size > 1000
     assert sorted(set(asked)) == sorted(priors) and tmp_path / "fig" / "prior_accuracy.png" in written
+    assert (tmp_path / "fig" / "unlock_reach_priors.png").stat().st_size > 1000  # every prior's curve
 
 
 def test_plot_shows_learned_skill_runs_as_their_own_line(tmp_path):

@@ -276,6 +276,53 @@ def episode_bars(runs: list[dict], prior: str, out: Path, accuracy: dict | None 
     return [*paths, out / "uarm.md"]
 
 
+PRIOR_COLORS = ("tab:purple", "tab:blue", "tab:cyan", "tab:olive", "tab:brown", "tab:pink")
+
+
+def priors_plot(runs: list[dict], task: str, out: Path) -> list[Path]:
+    """One task's training curves of llmxhrl under every prior of the sweep (a real LLM drawn
+    solid, stand-ins dashed), vanilla beside them, the oracle as a line."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    here = [r for r in runs if r["task"] == task]
+    learned = [r for r in here if r["rows"]]
+    top = max([r["rows"][-1]["env_steps"] for r in learned] + [1])
+    grid = np.linspace(0, top, 200)
+    fig, ax = plt.subplots(figsize=(5.8, 3.9))
+    priors = sorted({r["prior"] for r in learned if r["method"] == "llmxhrl" and r["prior"]},
+                    key=lambda p: (not any(r["eval"].get("train_prior_is_language_model") for r in here
+                                           if r["prior"] == p), p))
+    lines = [("llmxhrl", p, PRIOR_COLORS[i % len(PRIOR_COLORS)]) for i, p in enumerate(priors)]
+    for m, prior, color in [*lines, ("vanilla", None, COLORS["vanilla"])]:
+        rs = [r for r in learned if r["method"] == m and r["prior"] == prior]
+        if not rs:
+            continue
+        lm = any(r["eval"].get("train_prior_is_language_model") for r in rs)
+        mean, lo, hi = band(np.stack([curve(r["rows"], grid) for r in rs]))
+        name = LABELS[m] + (f" + {prior}" + (" (LLM)" if lm else " (not an LLM)") if prior else "")
+        ax.plot(grid, mean, color=color, linestyle="-" if lm or not prior else "--",
+                label=f"{name}, {len(rs)} seed{'s' if len(rs) > 1 else ''}")
+        ax.fill_between(grid, lo, hi, color=color, alpha=0.15, linewidth=0)
+    oracle = [r["eval"]["success_rate"] for r in here if r["method"] == "oracle"]
+    if oracle:
+        ax.axhline(np.mean(oracle), color=COLORS["oracle"], linestyle=":", label=LABELS["oracle"])
+    ax.set_xlabel("Environment steps (primitive)")
+    ax.set_ylabel("Training success rate")
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_xlim(0, top * 1.02)
+    ax.set_title(f"{task}: LLMxHRL with each prior (mean over seeds, 95% band)", fontsize=9)
+    ax.legend(fontsize=6, loc="lower right")
+    fig.tight_layout()
+    paths = [out / f"{task}_priors.png", out / f"{task}_priors.pdf"]
+    for p in paths:
+        fig.savefig(p, dpi=150)
+    plt.close(fig)
+    return paths
+
+
 def prior_accuracy_plot(runs: list[dict], out: Path, accuracy_fn) -> list[Path]:
     """Final success against each prior's measured top-1 accuracy, across every prior of the
     sweep (language models filled, stand-ins hollow), llmxhrl and saycan, vanilla as the floor:
@@ -367,6 +414,9 @@ def make_figures(root: Path, out: Path, accuracy_fn=None) -> list[Path]:
             written += episode_bars(group, prior or "none", sub, accuracy)
         return written + extra
     written = extra
+    if len(priors) > 1:
+        for task in sorted({r["task"] for r in runs}):
+            written += priors_plot(runs, task, out)
     for prior in priors or [None]:
         group = [r for r in runs if r["prior"] in (prior, None)]
         sub = out / _slug(prior) if len(priors) > 1 else out
