@@ -179,8 +179,12 @@ def _loop(cfg, collector, learner, provider, prior_fn, gen, budget, logger, bar,
         with metrics_path.open("a") as f:
             f.write(json.dumps(row) + "\n")
         logger.log(row)
-        bar.update_to(collector.env_steps, success=f"{row['train_success'] or 0:.2f}",
-                      sps=f"{row['steps_per_s']:.0f}", lam=f"{lam:.2f}")
+        shown = {"success": f"{row['train_success'] or 0:.2f}", "sps": f"{row['steps_per_s']:.0f}",
+                 "lam": f"{lam:.2f}"}
+        if provider is not None and provider.counts_requests and row.get("prior_live_calls"):
+            # a language model that answers slowly says why the run is slow
+            shown["model calls"] = row["prior_live_calls"]
+        bar.update_to(collector.env_steps, **shown)
         due = (iteration % cfg.train.checkpoint_every == 0
                and time.perf_counter() - last_ckpt >= interval_s)
         if due or collector.env_steps >= budget:
