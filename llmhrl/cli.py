@@ -51,8 +51,22 @@ def train(ctx: typer.Context) -> None:
     """
     from llmhrl.runner.entry import main
 
+    _sigterm_is_ctrl_c()
     sys.argv = ["llmhrl train", *ctx.args]
     main()
+
+
+def _sigterm_is_ctrl_c() -> None:
+    """SIGTERM (``kill``, a scheduler ending the job) stops a run or a sweep as Ctrl-C does: a
+    sweep's launcher then stops its worker processes instead of leaving them training orphaned,
+    and a run keeps its last checkpoint (rerun to resume)."""
+    import signal
+
+    def _raise(signum, frame):
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    if signal.getsignal(signal.SIGTERM) in (signal.SIG_DFL, None):
+        signal.signal(signal.SIGTERM, _raise)
 
 
 @app.command("eval")

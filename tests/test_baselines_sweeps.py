@@ -1,6 +1,8 @@
 """Baselines (shaped, oracle, saycan), experiment presets, launchers, figures and tables."""
 
 import json
+import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -191,3 +193,53 @@ def test_jobs_sharing_a_run_directory_run_once(tmp_path):
     assert len(runs) == 1
     rows = (runs[0].parent / "metrics.jsonl").read_text().splitlines()
     assert [json.loads(x)["iteration"] for x in rows] == list(range(1, len(rows) + 1))
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for p in Path("/proc").iterdir():
+        if p.name.isdigit():
+            try:
+                if int((p / "stat").read_text().rsplit(")", 1)[1].split()[1]) == pid:
+                    out.append(int(p.name))
+            except (OSError, IndexError, ValueError):
+                pass
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
+def test_sigterm_to_a_sweep_stops_its_workers(tmp_path):
+    """``kill`` on a joblib sweep (or a scheduler ending it) must not leave its worker processes
+    training orphaned: SIGTERM stops the sweep as Ctrl-C does."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    drv = subprocess.Popen([sys.executable, "-m", "llmhrl.cli", "train", "-m", "task=unlock_reach",
+                            "method=vanilla", "seed=0,1", "train.env_steps=10000000", "train.progress=false",
+                            f"hydra.sweep.dir={tmp_path / 'sw'}"], stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list((tmp_path / "sw").glob("*/metrics.jsonl"))) < 2:
+        time.sleep(0.5)
+    assert len(list((tmp_path / "sw").glob("*/metrics.jsonl"))) == 2, "the two jobs never started training"
+    workers = _children(drv.pid)
+    workers += [g for c in list(workers) for g in _children(c)]
+    assert workers
+    drv.send_signal(signal.SIGTERM)
+    drv.wait(timeout=60)
+    deadline = time.time() + 30
+    while time.time() < deadline and any(_alive(w) for w in workers):
+        time.sleep(0.5)
+    left = [w for w in workers if _alive(w)]
+    for w in left:
+        os.kill(w, signal.SIGKILL)
+    assert not left, f"workers still running after the sweep got SIGTERM: {left}"
