@@ -166,19 +166,31 @@ def plot_task(runs: list[dict], task: str, prior: str, accuracy: dict | None, ou
         if rs:
             ax.axhline(np.mean([r["eval"]["success_rate"] for r in rs]), color=_color(m),
                        linestyle="--" if not m.endswith(SKILLS_SUFFIX) else "-.", label=_label(m))
-    ax.set_xlabel("Environment steps (primitive)")
-    ax.set_ylabel("Success rate")
-    ax.set_ylim(-0.02, 1.02)
-    ax.set_xlim(0, top * 1.02)
     acc = f", top-1 acc. {accuracy['top1_accuracy']:.2f}" if accuracy else ""
-    ax.set_title(f"{task}\nprior: {prior}{acc}", fontsize=9)
-    ax.legend(fontsize=7, loc="lower right")
+    return _finish_curves(fig, ax, top, "Success rate", f"{task}\nprior: {prior}{acc}", 7, out / task)
+
+
+def _save(fig, stem: Path) -> list[Path]:
+    """``fig`` as ``stem``.png and ``stem``.pdf, closed."""
+    import matplotlib.pyplot as plt
+
     fig.tight_layout()
-    paths = [out / f"{task}.png", out / f"{task}.pdf"]
+    paths = [stem.with_name(stem.name + ".png"), stem.with_name(stem.name + ".pdf")]
     for p in paths:
         fig.savefig(p, dpi=150)
     plt.close(fig)
     return paths
+
+
+def _finish_curves(fig, ax, top: float, ylabel: str, title: str, legend_size: int, stem: Path) -> list[Path]:
+    """Axes of a success-against-steps figure, saved as ``stem``.png and .pdf."""
+    ax.set_xlabel("Environment steps (primitive)")
+    ax.set_ylabel(ylabel)
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_xlim(0, top * 1.02)
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=legend_size, loc="lower right")
+    return _save(fig, stem)
 
 
 def prior_quality_plot(runs: list[dict], out: Path) -> list[Path]:
@@ -226,11 +238,7 @@ def prior_quality_plot(runs: list[dict], out: Path) -> list[Path]:
     a2.set_ylabel("steps to 90% training success")
     a1.legend(fontsize=7)
     fig.suptitle("How good must the prior be? (simulated prior, not a language model)", fontsize=9)
-    fig.tight_layout()
-    paths = [out / "prior_quality.png", out / "prior_quality.pdf"]
-    for p in paths:
-        fig.savefig(p, dpi=150)
-    plt.close(fig)
+    paths = _save(fig, out / "prior_quality")
     (out / "prior_quality.md").write_text("Simulated prior (not a language model)\n\n" + "\n".join(lines) + "\n")
     return [*paths, out / "prior_quality.md"]
 
@@ -267,11 +275,7 @@ def episode_bars(runs: list[dict], prior: str, out: Path, accuracy: dict | None 
         acc = "; prior top-1 " + ", ".join(f"{t} {a:.2f}" for t, a in sorted(accuracy.items()) if a is not None)
     ax.set_title(f"uArm block tasks (prior: {prior}{acc})", fontsize=8)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    paths = [out / "uarm.png", out / "uarm.pdf"]
-    for p in paths:
-        fig.savefig(p, dpi=150)
-    plt.close(fig)
+    paths = _save(fig, out / "uarm")
     (out / "uarm.md").write_text(f"## uArm (prior: {prior}{acc})\n\n" + "\n".join(lines) + "\n")
     return [*paths, out / "uarm.md"]
 
@@ -309,18 +313,8 @@ def priors_plot(runs: list[dict], task: str, out: Path) -> list[Path]:
     oracle = [r["eval"]["success_rate"] for r in here if r["method"] == "oracle"]
     if oracle:
         ax.axhline(np.mean(oracle), color=COLORS["oracle"], linestyle=":", label=LABELS["oracle"])
-    ax.set_xlabel("Environment steps (primitive)")
-    ax.set_ylabel("Training success rate")
-    ax.set_ylim(-0.02, 1.02)
-    ax.set_xlim(0, top * 1.02)
-    ax.set_title(f"{task}: LLMxHRL with each prior (mean over seeds, 95% band)", fontsize=9)
-    ax.legend(fontsize=6, loc="lower right")
-    fig.tight_layout()
-    paths = [out / f"{task}_priors.png", out / f"{task}_priors.pdf"]
-    for p in paths:
-        fig.savefig(p, dpi=150)
-    plt.close(fig)
-    return paths
+    return _finish_curves(fig, ax, top, "Training success rate",
+                          f"{task}: LLMxHRL with each prior (mean over seeds, 95% band)", 6, out / f"{task}_priors")
 
 
 def prior_accuracy_plot(runs: list[dict], out: Path, accuracy_fn) -> list[Path]:
@@ -373,11 +367,7 @@ def prior_accuracy_plot(runs: list[dict], out: Path, accuracy_fn) -> list[Path]:
         ax.set_title(f"{task} ({budget})", fontsize=8)
         ax.legend(fontsize=6, loc="lower right")
     fig.suptitle("Where each prior stands: success against its measured top-1 accuracy", fontsize=9)
-    fig.tight_layout()
-    paths = [out / "prior_accuracy.png", out / "prior_accuracy.pdf"]
-    for p in paths:
-        fig.savefig(p, dpi=150)
-    plt.close(fig)
+    paths = _save(fig, out / "prior_accuracy")
     (out / "prior_accuracy.md").write_text(
         "Final success against the prior's top-1 accuracy along oracle trajectories (`llmhrl prior "
         "inspect`, seeds 500000+). \"language model\": the prior's answers come from a language model "
