@@ -115,6 +115,13 @@ def test_answers_are_cached_by_model_hash_and_a_second_seed_hits(tmp_path, monke
     last = json.loads((tmp_path / "shipped" / "metrics.jsonl").read_text().splitlines()[-1])
     assert last["prior_live_calls"] == 0 and last["prior_cache_hits"] == 0
     assert last["prior_shipped_hits"] == rows0[-1]["prior_live_calls"]
+
+    # answered by the model, by the cache or by shipped answers: the same run, metric for metric
+    def learning(d):
+        return [{k: v for k, v in json.loads(x).items() if not k.startswith("prior") and k != "steps_per_s"}
+                for x in (tmp_path / d / "metrics.jsonl").read_text().splitlines()]
+
+    assert learning("s0") == learning("again") == learning("shipped")
     # the key names the model file by content: another dtype is another identity
     p = SmolLMPrior(build._prompts(make_cfg()), dtype="float32", device="cpu")
     assert p.identity["model_sha256"] and p.identity["dtype"] == "float32"

@@ -369,12 +369,14 @@ class SmolLMPrior(PriorProvider):
             p = shipped
         else:
             before = self._scorer.tokens if self._scorer is not None else 0
-            p = self.p_yes(query)
+            # the values the cache keeps, so a run answered by the model and its rerun answered
+            # by the cache (or the shipped answers) see the same F and take the same actions
+            p = np.round(self.p_yes(query), 6)
             self.stats.live_calls += 1
             self.stats.prompt_tokens += self._scorer.tokens - before
             if self.cache is not None:
                 self.cache.set(key, {"key": key, "identity": self.identity,
                                      "prompt": context(query.goal, query.traj, query.state)
                                      + "\nSkills: " + ", ".join(query.skills),
-                                     "response": {"p_yes": [round(float(x), 6) for x in p]}})
+                                     "response": {"p_yes": [float(x) for x in p]}})
         return p.astype(np.float32) if self.soft else (p > 0.5).astype(np.float32)
