@@ -429,3 +429,15 @@ def test_a_local_llm_run_logs_no_litellm_info_and_reports_retries_once(server, c
     # the test can fail: litellm's own log is there when asked for
     loud = _local_run_log(server, tmp_path / "cache2", tmp_path / "loud", "prior.verbose=true")
     assert any("LiteLLM" in x for x in loud)
+
+
+def test_counters_of_an_older_checkpoint_read_zero():
+    """A run resumed from a checkpoint written before a counter existed (its pickled PriorStats
+    lacks the field) still reports every counter."""
+    from llmhrl.priors.base import PriorStats
+
+    old = PriorStats(queries=3)
+    del old.__dict__["shipped_hits"]  # as unpickled from a checkpoint written before the field
+    m = old.as_metrics()
+    assert m["prior_shipped_hits"] == 0 and m["prior_queries"] == 3
+    assert set(m) == {f"prior_{k}" for k in PriorStats().__dict__}

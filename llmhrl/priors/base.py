@@ -9,7 +9,7 @@ Providers backed by remote LLMs, a shared disk cache and replay files implement 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 import torch
@@ -55,7 +55,8 @@ class PriorStats:
     skipped: int = 0  # decisions trained without the prior after it failed (on_failure=skip)
 
     def as_metrics(self) -> dict:
-        return {f"prior_{k}": v for k, v in self.__dict__.items()}
+        # by field, so counters added since a resumed run's checkpoint was written read 0
+        return {f"prior_{f.name}": getattr(self, f.name) for f in fields(self)}
 
 
 def p_cs(F: np.ndarray | torch.Tensor) -> torch.Tensor:
