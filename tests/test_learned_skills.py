@@ -248,6 +248,31 @@ def test_crafter_learned_library_and_preconditions():
         assert env.inventory["wood"] >= 1
 
 
+def test_crafter_compass_points_at_the_nearest_target():
+    """A Crafter skill's ``target`` observation is the clipped offset to its nearest target cell
+    (the same cell as the shaping distance's), "none" for place table; weights trained before
+    it ignore the key."""
+    from llmhrl.skills.crafter import _grid
+    from llmhrl.skills.learned_crafter import (CRAFTER_SKILL_TYPES, NO_TARGET, TARGET_RANGE, crafter_obs,
+                                               target_offset)
+
+    env = make_task("make_stone_pickaxe").unwrapped
+    env.reset(seed=3)
+    stone = CRAFTER_SKILL_TYPES["collect_stone"]
+    dx, dy = stone.nearest(env)
+    px, py = env.player.pos
+    assert _grid(env.world, ("stone",))[px + dx, py + dy]
+    assert abs(dx) + abs(dy) - 1 == stone.distance(env)
+    off = target_offset(env, stone)
+    assert list(off) == [min(max(d, -TARGET_RANGE), TARGET_RANGE) + TARGET_RANGE for d in (dx, dy)]
+    assert list(target_offset(env, CRAFTER_SKILL_TYPES["place_table"])) == [NO_TARGET, NO_TARGET]
+    # no table in a fresh world: the make skills' compass says so
+    assert list(crafter_obs(env, CRAFTER_SKILL_TYPES["make_wood_pickaxe"])["target"]) == [NO_TARGET, NO_TARGET]
+    # a far target saturates at the range, on the side where it lies (every cell is to the left)
+    env.player.pos = np.array([env.world.area[0] + 3 * TARGET_RANGE, py])
+    assert target_offset(env, stone)[0] == 0
+
+
 def test_crafter_shipped_weights_measured():
     policies = load_policies(env="crafter")
     for name, pol in policies.items():

@@ -41,6 +41,20 @@ class CrafterSkillType:
         self.actions = MOVE_ACTIONS + ((ACTIONS["do"],) if fight and final != "do" else ()) + (ACTIONS[final],)
         self.target, self.radius = target, radius  # reach within ``radius`` of a ``target`` cell
 
+    def nearest(self, env) -> tuple[int, int] | None:
+        """Offset (dx, dy) from the player to the nearest target cell, by :meth:`distance`'s
+        metric (None: no target type, or none in the world)."""
+        if self.target is None:
+            return None
+        xs, ys = np.nonzero(_grid(env.world, (self.target,)))
+        if len(xs) == 0:
+            return None
+        px, py = env.player.pos
+        dx, dy = xs - px, ys - py
+        d = np.maximum(np.abs(dx), np.abs(dy)) if self.radius else np.abs(dx) + np.abs(dy)
+        i = int(np.argmin(d))
+        return int(dx[i]), int(dy[i])
+
     def distance(self, env) -> float | None:
         """Manhattan distance from the player to within ``radius`` of the nearest target
         cell, the shaping potential of pretraining (None: no target in the world)."""
@@ -70,16 +84,36 @@ CRAFTER_SKILL_TYPES: dict[str, CrafterSkillType] = {
 SKILL_VIEW = 15  # the skills' local map: wider than the high level's 9x9, since stone is often farther
 
 
-def crafter_obs(env) -> dict[str, np.ndarray]:
+# The offset to the nearest target cell (tree, stone, table), each axis clipped to +-TARGET_RANGE:
+# the skills' compass. Without it a target out of the 15x15 view was a search: under the oracle's
+# plan, 11 of 64 make stone pickaxe calls ran out of budget, 7 to 29 cells from the table, and
+# the long episodes that followed ran into the night and its zombies.
+TARGET_RANGE = 12
+NO_TARGET = 2 * TARGET_RANGE + 1  # the category of "no target" (place table; none in the world)
+
+
+def target_offset(env, stype: CrafterSkillType | None) -> np.ndarray:
+    """[2] categories of the clipped offset to ``stype``'s nearest target (NO_TARGET where none)."""
+    off = stype.nearest(env) if stype is not None else None
+    if off is None:
+        return np.full(2, NO_TARGET, dtype=np.int64)
+    return np.clip(np.asarray(off, dtype=np.int64), -TARGET_RANGE, TARGET_RANGE) + TARGET_RANGE
+
+
+def crafter_obs(env, stype: CrafterSkillType | None = None) -> dict[str, np.ndarray]:
+    """A skill's observation: its local map, the inventory and its compass (``target``).
+    Weights trained before the compass have no table for ``target`` and ignore it."""
     return {"map": env.local_map(SKILL_VIEW).astype(np.int64),
-            "inventory": env.inventory_counts().astype(np.int64)}
+            "inventory": env.inventory_counts().astype(np.int64),
+            "target": target_offset(env, stype)}
 
 
 def crafter_obs_spec(env) -> dict:
     spaces = env.observation_space.spaces
     high = spaces["map"].high.reshape(-1, 2).max(0)
     return {"map": ((SKILL_VIEW, SKILL_VIEW, 2), tuple(int(h) + 1 for h in high)),
-            "inventory": (spaces["inventory"].shape, int(spaces["inventory"].high.max()) + 1)}
+            "inventory": (spaces["inventory"].shape, int(spaces["inventory"].high.max()) + 1),
+            "target": ((2,), NO_TARGET + 1)}
 
 
 class LearnedCrafterSkill(Skill):
@@ -103,7 +137,7 @@ class LearnedCrafterSkill(Skill):
             return SkillStatus.SUCCESS
         if self.spec.missing(env) or not self._reachable:
             return SkillStatus.FAILURE
-        obs = crafter_obs(env)
+        obs = crafter_obs(env, self.stype)
         # the world moves on its own, so a return is to the same observation, not only the same pose
         key = (obs["map"].tobytes(), obs["inventory"].tobytes())
         return self.stype.actions[self.escape.act(self.policy.logits(obs), key, self.rng, self.sample)]
@@ -173,7 +207,7 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
         return self.stype.description
 
     def _obs(self):
-        return crafter_obs(self.env)
+        return crafter_obs(self.env, self.stype)
 
     def _try_start(self) -> bool:
         if self._snapshot is not None and self._uses < self.reuse:
@@ -241,7 +275,7 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
                   - self.damage_penalty * lost)
         terminated = success or dead
         truncated = not terminated and self.decisions >= self.budget
-        return crafter_obs(env), reward, terminated, truncated, {"duration": 1, "success": success}
+        return crafter_obs(env, self.stype), reward, terminated, truncated, {"duration": 1, "success": success}
 
     # -- for evaluation beside the planner ---------------------------------------------------
     def learned_skill(self, policy: FrozenPolicy, budget: int, sample: bool, seed: int,
