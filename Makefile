@@ -48,7 +48,7 @@ docs:
 
 # the docs' results pages (docs/results/<sweep>.md and figures) from the sweeps under multirun/
 # (the full-budget ones: a FAST=1 sweep's tiny runs are a first look, not results)
-RESULT_SWEEPS = $(filter-out %_fast,$(wildcard $(ROOT)multirun/fig_* $(ROOT)multirun/prior_quality $(ROOT)multirun/learned_skills))
+RESULT_SWEEPS = $(filter-out %_fast,$(wildcard $(ROOT)multirun/fig_* $(ROOT)multirun/prior_quality $(ROOT)multirun/learned_skills $(ROOT)multirun/learned_crafter))
 docs-results:
 	@test -n "$(strip $(RESULT_SWEEPS))" || \
 	  { echo "docs-results: no full-budget sweep under $(ROOT)multirun/ (make reproduce-figures runs them)"; exit 1; }

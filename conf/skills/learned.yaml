@@ -45,7 +45,8 @@ pretrain:
     types: [collect_wood, place_table, make_wood_pickaxe, collect_stone, make_stone_pickaxe]
     out: runs/skills/crafter
     env_steps: 150000
-    steps: {collect_wood: 500000, place_table: 20000, make_wood_pickaxe: 300000, collect_stone: 300000, make_stone_pickaxe: 300000}   # place table: one action
+    steps: {collect_wood: 500000, place_table: 20000, make_wood_pickaxe: 150000, collect_stone: 300000, make_stone_pickaxe: 300000}
+                      # place table: one action; make wood pickaxe with the compass: training success 0.99 by 125k
     reuse: 4          # episodes started from each played-to-the-skill world (a copy each)
     death_penalty: 1.0   # reward on dying (without it, collect stone and make stone pickaxe walked into lava)
     zombies: 0.5      # chance that a start gets one or two zombies nearby (what long high-level episodes meet)
