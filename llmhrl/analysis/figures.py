@@ -159,7 +159,7 @@ def plot_task(runs: list[dict], task: str, prior: str, accuracy: dict | None, ou
             continue
         mean, lo, hi = band(np.stack([curve(r["rows"], grid) for r in rs]))
         style = ":" if m.endswith(SKILLS_SUFFIX) else "-"
-        ax.plot(grid, mean, color=_color(m), linestyle=style, label=f"{_label(m)} ({len(rs)} seeds)")
+        ax.plot(grid, mean, color=_color(m), linestyle=style, label=f"{_label(m)} ({len(rs)} seed{'' if len(rs) == 1 else 's'})")
         ax.fill_between(grid, lo, hi, color=_color(m), alpha=0.2, linewidth=0)
     for m in FIXED_ORDER:
         rs = [r for r in runs if r["method"] == m]
