@@ -151,6 +151,23 @@ def test_prior_accuracy_plot_places_each_prior_at_its_measured_top1(tmp_path):
     assert (tmp_path / "fig" / "unlock_reach_priors.png").stat().st_size > 1000  # every prior's curve
 
 
+def test_prior_accuracy_plot_counts_learned_skill_runs(tmp_path):
+    """A sweep on the learned skills under several priors (experiment=learned_crafter) gets its
+    accuracy rows and every prior's curve: the runs' method label carries the library."""
+    sweep = tmp_path / "sweep"
+    for prior, finals in {"minilm(all-MiniLM-L6-v2)": [0.9, 0.8], "simulated(error_rate=0.1)": [1.0, 0.9]}.items():
+        for seed, final in enumerate(finals):
+            _synthetic_run(sweep, "make_stone_pickaxe", "llmxhrl", seed, final, [0.0, 1.0], prior=prior,
+                           skills="learned")
+    _synthetic_run(sweep, "make_stone_pickaxe", "vanilla", 0, 0.5, [0.0, 0.5], skills="learned")
+    make_figures(sweep, tmp_path / "fig", lambda task, runs: {"top1_accuracy": 0.3, "yes_precision": 0.3,
+                                                             "yes_recall": 0.3})
+    md = (tmp_path / "fig" / "prior_accuracy.md").read_text()
+    assert "| LLMxHRL (ours) + learned skills | minilm(all-MiniLM-L6-v2) | no | 0.30 | 2 | 0.85 |" in md
+    assert "| LLMxHRL (ours) + learned skills | simulated(error_rate=0.1) | no | 0.30 | 2 | 0.95 |" in md
+    assert "| Vanilla HRL + learned skills | (none) | - | - | 1 | 0.50 |" in md
+
+
 def test_plot_shows_learned_skill_runs_as_their_own_line(tmp_path):
     sweep = tmp_path / "sweep"
     for seed in range(2):

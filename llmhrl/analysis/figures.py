@@ -32,6 +32,11 @@ def _label(m: str) -> str:
     return LABELS.get(base, base) + (" + learned skills" if m != base else "")
 
 
+def _base(m: str) -> str:
+    """The method of a run's label, whichever skill library it ran ("llmxhrl+learned skills")."""
+    return m.removesuffix(SKILLS_SUFFIX)
+
+
 def _color(m: str) -> str:
     return COLORS.get(m.removesuffix(SKILLS_SUFFIX), "tab:gray")
 
@@ -296,21 +301,24 @@ def priors_plot(runs: list[dict], task: str, out: Path) -> list[Path]:
     top = max([r["rows"][-1]["env_steps"] for r in learned] + [1])
     grid = np.linspace(0, top, 200)
     fig, ax = plt.subplots(figsize=(5.8, 3.9))
-    priors = sorted({r["prior"] for r in learned if r["method"] == "llmxhrl" and r["prior"]},
+    ours = sorted({r["method"] for r in learned if _base(r["method"]) == "llmxhrl"})
+    priors = sorted({r["prior"] for r in learned if r["method"] in ours and r["prior"]},
                     key=lambda p: (not any(r["eval"].get("train_prior_is_language_model") for r in here
                                            if r["prior"] == p), p))
-    lines = [("llmxhrl", p, PRIOR_COLORS[i % len(PRIOR_COLORS)]) for i, p in enumerate(priors)]
-    for m, prior, color in [*lines, ("vanilla", None, COLORS["vanilla"])]:
+    lines = [(m, p, PRIOR_COLORS[(i * len(ours) + j) % len(PRIOR_COLORS)])
+             for i, p in enumerate(priors) for j, m in enumerate(ours)]
+    vanilla = sorted({r["method"] for r in learned if _base(r["method"]) == "vanilla"})
+    for m, prior, color in [*lines, *((v, None, COLORS["vanilla"]) for v in vanilla)]:
         rs = [r for r in learned if r["method"] == m and r["prior"] == prior]
         if not rs:
             continue
         lm = any(r["eval"].get("train_prior_is_language_model") for r in rs)
         mean, lo, hi = band(np.stack([curve(r["rows"], grid) for r in rs]))
-        name = LABELS[m] + (f" + {prior}" + (" (LLM)" if lm else " (not an LLM)") if prior else "")
+        name = _label(m) + (f" + {prior}" + (" (LLM)" if lm else " (not an LLM)") if prior else "")
         ax.plot(grid, mean, color=color, linestyle="-" if lm or not prior else "--",
                 label=f"{name}, {len(rs)} seed{'s' if len(rs) > 1 else ''}")
         ax.fill_between(grid, lo, hi, color=color, alpha=0.15, linewidth=0)
-    oracle = [r["eval"]["success_rate"] for r in here if r["method"] == "oracle"]
+    oracle = [r["eval"]["success_rate"] for r in here if _base(r["method"]) == "oracle"]
     if oracle:
         ax.axhline(np.mean(oracle), color=COLORS["oracle"], linestyle=":", label=LABELS["oracle"])
     return _finish_curves(fig, ax, top, "Training success rate",
@@ -334,13 +342,13 @@ def prior_accuracy_plot(runs: list[dict], out: Path, accuracy_fn) -> list[Path]:
         here = [r for r in runs if r["task"] == task and r["episodes"] == eps]
         budget = f"{eps} episodes" if eps else f"{here[0]['budget']} steps" if here and here[0]["budget"] else "-"
         for m in ("llmxhrl", "saycan"):
-            for prior in sorted({r["prior"] for r in here if r["method"] == m and r["prior"]}):
-                rs = [r for r in here if r["method"] == m and r["prior"] == prior]
+            for prior in sorted({r["prior"] for r in here if _base(r["method"]) == m and r["prior"]}):
+                rs = [r for r in here if _base(r["method"]) == m and r["prior"] == prior]
                 acc = accuracy_fn(task, rs)
                 top1 = acc.get("top1_accuracy") if isinstance(acc, dict) else acc
                 lm = bool(rs[0]["eval"].get("train_prior_is_language_model"))
                 y = float(np.mean([r["eval"]["success_rate"] for r in rs]))
-                lines.append(f"| {task} | {budget} | {LABELS[m]} | {prior} | {'yes' if lm else 'no'} | "
+                lines.append(f"| {task} | {budget} | {_label(rs[0]['method'])} | {prior} | {'yes' if lm else 'no'} | "
                              f"{'-' if top1 is None else f'{top1:.2f}'} | {len(rs)} | {y:.2f} |")
                 if top1 is None:
                     continue
@@ -351,13 +359,15 @@ def prior_accuracy_plot(runs: list[dict], out: Path, accuracy_fn) -> list[Path]:
                     short += prior[prior.index("("):].replace("error_rate=", "e=")
                 ax.annotate(short, (top1, y), textcoords="offset points", xytext=(4, 4 if m == "llmxhrl" else -9),
                             fontsize=6, rotation=20)
-        van = [r["eval"]["success_rate"] for r in here if r["method"] == "vanilla"]
+        van_runs = [r for r in here if _base(r["method"]) == "vanilla"]
+        van = [r["eval"]["success_rate"] for r in van_runs]
         if van:
-            ax.axhline(np.mean(van), color=COLORS["vanilla"], linestyle="--", label=LABELS["vanilla"])
-            lines.append(f"| {task} | {budget} | {LABELS['vanilla']} | (none) | - | - | {len(van)} | "
+            name = _label(van_runs[0]["method"])
+            ax.axhline(np.mean(van), color=COLORS["vanilla"], linestyle="--", label=name)
+            lines.append(f"| {task} | {budget} | {name} | (none) | - | - | {len(van)} | "
                          f"{np.mean(van):.2f} |")
         for m, marker in (("llmxhrl", "o"), ("saycan", "s")):
-            if any(r["method"] == m for r in here):
+            if any(_base(r["method"]) == m for r in here):
                 ax.plot([], [], marker, color=COLORS[m], label=LABELS[m])
         ax.plot([], [], "o", color="gray", markerfacecolor="white", label="hollow: not a language model")
         ax.set_xlim(-0.02, 1.05)
@@ -382,7 +392,7 @@ def make_figures(root: Path, out: Path, accuracy_fn=None) -> list[Path]:
     if not runs:
         raise FileNotFoundError(f"no finished runs (eval.json) under {root}")
     out.mkdir(parents=True, exist_ok=True)
-    with_prior = [r for r in runs if r["method"] in ("llmxhrl", "saycan")]
+    with_prior = [r for r in runs if _base(r["method"]) in ("llmxhrl", "saycan")]
     if with_prior and all(r["error_rate"] is not None for r in with_prior) and \
             len({r["error_rate"] for r in with_prior}) > 1:  # the simulated prior's error rates only
         return prior_quality_plot(runs, out)
