@@ -28,17 +28,17 @@ LABELS = {"llmxhrl": "LLMxHRL (ours)", "shaped": "Shaped HRL", "vanilla": "Vanil
 
 
 def _label(m: str) -> str:
-    base = m.removesuffix(SKILLS_SUFFIX)
+    base = base_method(m)
     return LABELS.get(base, base) + (" + learned skills" if m != base else "")
 
 
-def _base(m: str) -> str:
+def base_method(m: str) -> str:
     """The method of a run's label, whichever skill library it ran ("llmxhrl+learned skills")."""
     return m.removesuffix(SKILLS_SUFFIX)
 
 
 def _color(m: str) -> str:
-    return COLORS.get(m.removesuffix(SKILLS_SUFFIX), "tab:gray")
+    return COLORS.get(base_method(m), "tab:gray")
 
 
 def load_runs(root: Path) -> list[dict]:
@@ -301,13 +301,13 @@ def priors_plot(runs: list[dict], task: str, out: Path) -> list[Path]:
     top = max([r["rows"][-1]["env_steps"] for r in learned] + [1])
     grid = np.linspace(0, top, 200)
     fig, ax = plt.subplots(figsize=(5.8, 3.9))
-    ours = sorted({r["method"] for r in learned if _base(r["method"]) == "llmxhrl"})
+    ours = sorted({r["method"] for r in learned if base_method(r["method"]) == "llmxhrl"})
     priors = sorted({r["prior"] for r in learned if r["method"] in ours and r["prior"]},
                     key=lambda p: (not any(r["eval"].get("train_prior_is_language_model") for r in here
                                            if r["prior"] == p), p))
     lines = [(m, p, PRIOR_COLORS[(i * len(ours) + j) % len(PRIOR_COLORS)])
              for i, p in enumerate(priors) for j, m in enumerate(ours)]
-    vanilla = sorted({r["method"] for r in learned if _base(r["method"]) == "vanilla"})
+    vanilla = sorted({r["method"] for r in learned if base_method(r["method"]) == "vanilla"})
     for m, prior, color in [*lines, *((v, None, COLORS["vanilla"]) for v in vanilla)]:
         rs = [r for r in learned if r["method"] == m and r["prior"] == prior]
         if not rs:
@@ -318,7 +318,7 @@ def priors_plot(runs: list[dict], task: str, out: Path) -> list[Path]:
         ax.plot(grid, mean, color=color, linestyle="-" if lm or not prior else "--",
                 label=f"{name}, {len(rs)} seed{'s' if len(rs) > 1 else ''}")
         ax.fill_between(grid, lo, hi, color=color, alpha=0.15, linewidth=0)
-    oracle = [r["eval"]["success_rate"] for r in here if _base(r["method"]) == "oracle"]
+    oracle = [r["eval"]["success_rate"] for r in here if base_method(r["method"]) == "oracle"]
     if oracle:
         ax.axhline(np.mean(oracle), color=COLORS["oracle"], linestyle=":", label=LABELS["oracle"])
     return _finish_curves(fig, ax, top, "Training success rate",
@@ -342,8 +342,8 @@ def prior_accuracy_plot(runs: list[dict], out: Path, accuracy_fn) -> list[Path]:
         here = [r for r in runs if r["task"] == task and r["episodes"] == eps]
         budget = f"{eps} episodes" if eps else f"{here[0]['budget']} steps" if here and here[0]["budget"] else "-"
         for m in ("llmxhrl", "saycan"):
-            for prior in sorted({r["prior"] for r in here if _base(r["method"]) == m and r["prior"]}):
-                rs = [r for r in here if _base(r["method"]) == m and r["prior"] == prior]
+            for prior in sorted({r["prior"] for r in here if base_method(r["method"]) == m and r["prior"]}):
+                rs = [r for r in here if base_method(r["method"]) == m and r["prior"] == prior]
                 acc = accuracy_fn(task, rs)
                 top1 = acc.get("top1_accuracy") if isinstance(acc, dict) else acc
                 lm = bool(rs[0]["eval"].get("train_prior_is_language_model"))
@@ -359,7 +359,7 @@ def prior_accuracy_plot(runs: list[dict], out: Path, accuracy_fn) -> list[Path]:
                     short += prior[prior.index("("):].replace("error_rate=", "e=")
                 ax.annotate(short, (top1, y), textcoords="offset points", xytext=(4, 4 if m == "llmxhrl" else -9),
                             fontsize=6, rotation=20)
-        van_runs = [r for r in here if _base(r["method"]) == "vanilla"]
+        van_runs = [r for r in here if base_method(r["method"]) == "vanilla"]
         van = [r["eval"]["success_rate"] for r in van_runs]
         if van:
             name = _label(van_runs[0]["method"])
@@ -367,7 +367,7 @@ def prior_accuracy_plot(runs: list[dict], out: Path, accuracy_fn) -> list[Path]:
             lines.append(f"| {task} | {budget} | {name} | (none) | - | - | {len(van)} | "
                          f"{np.mean(van):.2f} |")
         for m, marker in (("llmxhrl", "o"), ("saycan", "s")):
-            if any(_base(r["method"]) == m for r in here):
+            if any(base_method(r["method"]) == m for r in here):
                 ax.plot([], [], marker, color=COLORS[m], label=LABELS[m])
         ax.plot([], [], "o", color="gray", markerfacecolor="white", label="hollow: not a language model")
         ax.set_xlim(-0.02, 1.05)
@@ -392,7 +392,7 @@ def make_figures(root: Path, out: Path, accuracy_fn=None) -> list[Path]:
     if not runs:
         raise FileNotFoundError(f"no finished runs (eval.json) under {root}")
     out.mkdir(parents=True, exist_ok=True)
-    with_prior = [r for r in runs if _base(r["method"]) in ("llmxhrl", "saycan")]
+    with_prior = [r for r in runs if base_method(r["method"]) in ("llmxhrl", "saycan")]
     if with_prior and all(r["error_rate"] is not None for r in with_prior) and \
             len({r["error_rate"] for r in with_prior}) > 1:  # the simulated prior's error rates only
         return prior_quality_plot(runs, out)

@@ -58,16 +58,13 @@ class CrafterSkillType:
     def distance(self, env) -> float | None:
         """Manhattan distance from the player to within ``radius`` of the nearest target
         cell, the shaping potential of pretraining (None: no target in the world)."""
-        if self.target is None:
+        off = self.nearest(env)
+        if off is None:
             return None
-        mask = _grid(env.world, (self.target,))
-        xs, ys = np.nonzero(mask)
-        if len(xs) == 0:
-            return None
-        px, py = env.player.pos
+        dx, dy = abs(off[0]), abs(off[1])
         if self.radius:  # a station: within ``radius`` (Chebyshev), as crafter's nearby()
-            return float(max(0, int(np.maximum(np.abs(xs - px), np.abs(ys - py)).min()) - self.radius))
-        return float(max(0, int((np.abs(xs - px) + np.abs(ys - py)).min()) - 1))  # adjacent
+            return float(max(0, max(dx, dy) - self.radius))
+        return float(max(0, dx + dy - 1))  # adjacent
 
 
 CRAFTER_SKILL_TYPES: dict[str, CrafterSkillType] = {
