@@ -97,7 +97,7 @@ def test_answers_are_cached_by_model_hash_and_a_second_seed_hits(tmp_path, monke
     monkeypatch.setenv("LLMHRL_CACHE_DIR", str(tmp_path / "cache"))
     from llmhrl.runner.train import train
 
-    live = ("prior=smollm", "prior.shipped=false", "train.env_steps=400", "seed=0")
+    live = ("prior=smollm", "prior.shipped=false", "train.env_steps=200", "seed=0")
     a = train(make_cfg(*TINY, *live), tmp_path / "s0")
     rows0 = [json.loads(x) for x in (tmp_path / "s0" / "metrics.jsonl").read_text().splitlines()]
     assert rows0[-1]["prior_live_calls"] > 0 and a["prior_queries"] == 0  # eval asks no prior
