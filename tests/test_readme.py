@@ -216,10 +216,6 @@ def _tiny_make(args: list[str], wd: Workdir) -> list[str]:
         user = ["FIGS=fig_uarm", *user]
     if target == "reproduce-figures" and "FIGS=fig_uarm" in user and "FAST=1" not in user:
         extra[0] += " " + " ".join(f"{k}={v}" for k, v in TINY_EPISODES.items())
-    if target == "reproduce-figures" and "FAST=1" in user and not any(a.startswith("PRIOR=") for a in user):
-        # every preset's twin with one prior; the Makefile's two-prior loop is the FIGS=fig_uarm
-        # test's (docs/reproduce.md), which checks both priors' figures
-        user = [*user, "PRIOR=simulated"]
     if any(a == "PRIOR=replay" for a in user):  # NEEDS: the PRIOR path, against the loopback server
         user = ["PRIOR=local", "FIGS=fig_uarm", "FAST=1"]
         extra[0] += f" prior.api_base={wd.server.url} prior.model=rule-model prior.mode=batched train.episodes=4"
