@@ -529,3 +529,44 @@ def test_a_finished_pretraining_resumed_into_the_finetune_stage_matches_a_straig
             for d in ("a", "b")]
     assert len(rows[0]) == 6 and rows[0] == rows[1]
     assert (tmp_path / "b" / "checkpoint_main.pt").exists()
+
+
+def test_crafter_subtask_env_searches_the_target_once_per_step_with_fresh_answers():
+    """The pretraining env shares one nearest-target search per step between the compass and
+    the shaping potential: both equal a fresh search of the world at every step and start."""
+    from llmhrl.envs import make_task
+    from llmhrl.skills.crafter import crafter_skills
+    from llmhrl.skills.learned_crafter import CRAFTER_SKILL_TYPES, CrafterSubtaskEnv, crafter_obs
+
+    stype = CRAFTER_SKILL_TYPES["collect_stone"]
+    sub = CrafterSubtaskEnv(stype, make_task, crafter_skills(), zombies=0.5, shaping=0.02)
+    calls = {"n": 0}
+    real = type(stype).nearest
+
+    def counted(self, env):
+        calls["n"] += 1
+        return real(self, env)
+
+    rng = np.random.default_rng(0)
+    checked = 0
+    for ep in range(3):
+        obs, _ = sub.reset(seed=ep)
+        assert np.array_equal(obs["target"], crafter_obs(sub.env, stype)["target"])
+        d = stype.distance(sub.env)
+        assert sub._phi == (0.0 if d is None else -0.02 * d)
+        for _ in range(40):
+            type(stype).nearest = counted
+            try:
+                obs, r, term, trunc, _ = sub.step(int(rng.integers(sub.n_actions)))
+            finally:
+                type(stype).nearest = real
+            assert calls["n"] == 1, calls
+            calls["n"] = 0
+            assert np.array_equal(obs["target"], crafter_obs(sub.env, stype)["target"])
+            if not (term or trunc):
+                d = stype.distance(sub.env)
+                assert sub._phi == (0.0 if d is None else -0.02 * d)
+            checked += 1
+            if term or trunc:
+                break
+    assert checked >= 40

@@ -55,10 +55,12 @@ class CrafterSkillType:
         i = int(np.argmin(d))
         return int(dx[i]), int(dy[i])
 
-    def distance(self, env) -> float | None:
+    def distance(self, env, off: tuple[int, int] | None = ...) -> float | None:
         """Manhattan distance from the player to within ``radius`` of the nearest target
-        cell, the shaping potential of pretraining (None: no target in the world)."""
-        off = self.nearest(env)
+        cell, the shaping potential of pretraining (None: no target in the world). ``off``:
+        :meth:`nearest`'s result where the caller has it already (one search per state)."""
+        if off is ...:
+            off = self.nearest(env)
         if off is None:
             return None
         dx, dy = abs(off[0]), abs(off[1])
@@ -89,20 +91,23 @@ TARGET_RANGE = 12
 NO_TARGET = 2 * TARGET_RANGE + 1  # the category of "no target" (place table; none in the world)
 
 
-def target_offset(env, stype: CrafterSkillType | None) -> np.ndarray:
-    """[2] categories of the clipped offset to ``stype``'s nearest target (NO_TARGET where none)."""
-    off = stype.nearest(env) if stype is not None else None
+def target_offset(env, stype: CrafterSkillType | None, off: tuple[int, int] | None = ...) -> np.ndarray:
+    """[2] categories of the clipped offset to ``stype``'s nearest target (NO_TARGET where none);
+    ``off``: :meth:`CrafterSkillType.nearest`'s result where the caller has it already."""
+    if off is ...:
+        off = stype.nearest(env) if stype is not None else None
     if off is None:
         return np.full(2, NO_TARGET, dtype=np.int64)
     return np.clip(np.asarray(off, dtype=np.int64), -TARGET_RANGE, TARGET_RANGE) + TARGET_RANGE
 
 
-def crafter_obs(env, stype: CrafterSkillType | None = None) -> dict[str, np.ndarray]:
+def crafter_obs(env, stype: CrafterSkillType | None = None, off: tuple[int, int] | None = ...
+                ) -> dict[str, np.ndarray]:
     """A skill's observation: its local map, the inventory and its compass (``target``).
     Weights trained before the compass have no table for ``target`` and ignore it."""
     return {"map": env.local_map(SKILL_VIEW).astype(np.int64),
             "inventory": env.inventory_counts().astype(np.int64),
-            "target": target_offset(env, stype)}
+            "target": target_offset(env, stype, off)}
 
 
 def crafter_obs_spec(env) -> dict:
@@ -182,6 +187,7 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
         self.stype, self.planner, self.budget, self.reuse = stype, planner, budget, reuse
         self.explore, self.zombies, self.damage_penalty = explore, zombies, damage_penalty
         self._health = 0
+        self._near: tuple[int, int] | None = None  # the current state's nearest target offset
         self.death_penalty = death_penalty
         self._snapshot, self._uses = None, 0
         self.shaping, self.step_cost = shaping, step_cost
@@ -204,7 +210,7 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
         return self.stype.description
 
     def _obs(self):
-        return crafter_obs(self.env, self.stype)
+        return crafter_obs(self.env, self.stype, self._near)
 
     def _try_start(self) -> bool:
         if self._snapshot is not None and self._uses < self.reuse:
@@ -225,6 +231,7 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
         spec = self._spec
         spec.begin(env)
         self._health = env.player.health
+        self._near = self.stype.nearest(env)  # the start's compass and shaping potential
         return not spec.missing(env) and not spec.done(env) and env.player.health > 0
 
     def _add_zombies(self, n: int) -> None:
@@ -259,12 +266,14 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
         return True
 
     def _potential(self) -> float:
-        d = self.stype.distance(self.env)
+        d = self.stype.distance(self.env, self._near)
         return 0.0 if d is None else -self.shaping * d
 
     def step(self, action: int):
         env = self.env
         env.step(int(self.stype.actions[int(action)]))
+        # one search of the world per step, for the compass and the shaping potential both
+        self._near = self.stype.nearest(env)
         success = self._spec.done(env)
         dead = env.player.health <= 0
         lost, self._health = max(0, self._health - env.player.health), env.player.health
@@ -272,7 +281,7 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
                   - self.damage_penalty * lost)
         terminated = success or dead
         truncated = not terminated and self.decisions >= self.budget
-        return crafter_obs(env, self.stype), reward, terminated, truncated, {"duration": 1, "success": success}
+        return crafter_obs(env, self.stype, self._near), reward, terminated, truncated, {"duration": 1, "success": success}
 
     # -- for evaluation beside the planner ---------------------------------------------------
     def learned_skill(self, policy: FrozenPolicy, budget: int, sample: bool, seed: int,
