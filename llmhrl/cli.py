@@ -225,12 +225,12 @@ def _accuracy_fn(out: Path, episodes: int):
     def measured(task, runs):
         import yaml
 
-        from llmhrl.analysis.figures import base_method
+        from llmhrl.analysis.figures import PRIOR_METHODS, base_method
         from llmhrl.runner.prior_tools import compose_cfg, inspect
 
         cfgs = [yaml.safe_load((r["dir"] / "config.yaml").read_text()) for r in runs
                 if (r["dir"] / "config.yaml").exists()
-                and base_method(r["method"]) in ("llmxhrl", "saycan")]
+                and base_method(r["method"]) in PRIOR_METHODS]
         if not cfgs:
             return None
         prior = cfgs[0]["prior"]

@@ -32,6 +32,9 @@ def _label(m: str) -> str:
     return LABELS.get(base, base) + (" + learned skills" if m != base else "")
 
 
+PRIOR_METHODS = ("llmxhrl", "saycan")  # the methods that ask a prior
+
+
 def base_method(m: str) -> str:
     """The method of a run's label, whichever skill library it ran ("llmxhrl+learned skills")."""
     return m.removesuffix(SKILLS_SUFFIX)
@@ -208,7 +211,7 @@ def prior_quality_plot(runs: list[dict], out: Path) -> list[Path]:
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.6))
     lines = ["| method | prior accuracy (1 - error rate) | seeds | final success | steps to 90% |",
              "|---|---|---|---|---|"]
-    for m in ("llmxhrl", "saycan"):
+    for m in PRIOR_METHODS:
         pts = defaultdict(list)
         for r in runs:
             if r["method"] == m and r["error_rate"] is not None:
@@ -341,7 +344,7 @@ def prior_accuracy_plot(runs: list[dict], out: Path, accuracy_fn) -> list[Path]:
     for ax, (task, eps) in zip(axes[0], panels):
         here = [r for r in runs if r["task"] == task and r["episodes"] == eps]
         budget = f"{eps} episodes" if eps else f"{here[0]['budget']} steps" if here and here[0]["budget"] else "-"
-        for m in ("llmxhrl", "saycan"):
+        for m in PRIOR_METHODS:
             for prior in sorted({r["prior"] for r in here if base_method(r["method"]) == m and r["prior"]}):
                 rs = [r for r in here if base_method(r["method"]) == m and r["prior"] == prior]
                 acc = accuracy_fn(task, rs)
@@ -392,7 +395,7 @@ def make_figures(root: Path, out: Path, accuracy_fn=None) -> list[Path]:
     if not runs:
         raise FileNotFoundError(f"no finished runs (eval.json) under {root}")
     out.mkdir(parents=True, exist_ok=True)
-    with_prior = [r for r in runs if base_method(r["method"]) in ("llmxhrl", "saycan")]
+    with_prior = [r for r in runs if base_method(r["method"]) in PRIOR_METHODS]
     if with_prior and all(r["error_rate"] is not None for r in with_prior) and \
             len({r["error_rate"] for r in with_prior}) > 1:  # the simulated prior's error rates only
         return prior_quality_plot(runs, out)
