@@ -5,14 +5,21 @@ import subprocess
 import sys
 
 import pytest
+import torch
 from hydra import compose, initialize_config_dir
 
 from llmhrl.runner.train import CONF_DIR
 
 os.environ.setdefault("WANDB_MODE", "disabled")
+# One thread per test process: `make test` runs two workers on a two-core machine, and a worker's
+# torch ops (or a run's, or a subprocess's) on two threads each would oversubscribe the cores; a
+# PPO update measured 2.7x slower that way. Subprocesses inherit the variable.
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+torch.set_num_threads(int(os.environ["OMP_NUM_THREADS"]))
 
 TINY = [
     "train.env_steps=1500", "train.progress=false", "eval.episodes=3", "train.checkpoint_interval_s=0",
+    "train.torch_threads=1",
     # ++: also for learners without these fields (qlearning), which ignore them
     "++learner.num_envs=4", "++learner.rollout_len=8", "++learner.minibatch_size=16", "++learner.epochs=1",
 ]
