@@ -213,3 +213,17 @@ def test_creating_levels_logs_no_nle_info(caplog):
         env.reset(seed=0)
         env.reset(seed=1)
     assert not [r for r in caplog.records if r.name.startswith("nle")]
+
+
+def test_minihack_is_imported_with_its_text_preprocessor_as_without_the_shortcut():
+    """llmhrl imports minihack hiding `inflect` from that one import (where stanza is missing):
+    minihack ends with the same setting it reaches on its own, and `inflect` imports afterwards."""
+    import subprocess
+    import sys
+
+    show = "import minihack.wiki as w; print(w.PREPROCESSING_ALLOWED, type(w.import_error).__name__)"
+    ours = subprocess.run([sys.executable, "-c", f"import llmhrl.envs.skillhack.levels; {show}; import inflect"],
+                          capture_output=True, text=True, timeout=120)
+    ref = subprocess.run([sys.executable, "-c", show], capture_output=True, text=True, timeout=120)
+    assert ours.returncode == 0 and ref.returncode == 0, ours.stderr[-2000:] + ref.stderr[-2000:]
+    assert ours.stdout == ref.stdout and ref.stdout.strip()

@@ -6,7 +6,30 @@ NetHack's level compiler from the episode's seed, so a seed fixes the level.
 
 from __future__ import annotations
 
-from minihack import LevelGenerator
+import importlib.util
+import sys
+
+
+def _import_minihack():
+    """``import minihack`` without its 2-second detour: ``minihack.wiki`` tries ``import inflect``
+    then ``import stanza`` for an optional text preprocessor, and disables it when either is
+    missing. ``inflect`` resolves to setuptools' vendored copy, whose typeguard decorators
+    recompile its functions on import (``import minihack`` took 2.2 s with it, 0.3 s without,
+    in every SkillHack run and sweep worker). Where stanza is not installed the preprocessor
+    ends up disabled anyway, so ``inflect`` is hidden from that one import (and only from it):
+    the same outcome, at once."""
+    hide = "inflect" not in sys.modules and importlib.util.find_spec("stanza") is None
+    if hide:
+        sys.modules["inflect"] = None  # `import inflect` raises ImportError
+    try:
+        import minihack
+    finally:
+        if hide and sys.modules.get("inflect", 0) is None:
+            del sys.modules["inflect"]
+    return minihack
+
+
+LevelGenerator = _import_minihack().LevelGenerator
 
 # Battle: a lit room with a silver saber, an apple (an item the task does not need) and a
 # sleeping monster. The hero starts in the middle column; the saber lies on a random side and
