@@ -154,3 +154,19 @@ def test_evaluation_does_not_depend_on_how_many_episodes_run_at_once(tiny_cfg, g
         results.append(evaluate(envs, learner, 7, greedy, seed=2))
     assert results[0]["episodes"] == 7
     assert results[0] == results[1] == results[2]
+
+
+def test_eval_json_names_the_code_the_process_loaded(tiny_cfg, tmp_path, monkeypatch):
+    """A run that outlives a commit (or resumes across one) records the version its process
+    loaded, not the checkout's HEAD when it finishes."""
+    from llmhrl import provenance
+    from llmhrl.runner import train as train_mod
+
+    provenance.code_version.cache_clear()
+    monkeypatch.setattr(provenance.subprocess, "run", lambda *a, **k: type(
+        "R", (), {"stdout": "0000000\n" if "rev-parse" in a[0] else ""})())
+    assert provenance.code_version() == "0000000"  # the HEAD now, after a commit
+    result = train(tiny_cfg("method=oracle", "eval.episodes=1"), tmp_path)
+    provenance.code_version.cache_clear()
+    assert result["code_version"] == train_mod.LOADED_VERSION != "0000000"
+    assert json.loads((tmp_path / "eval.json").read_text())["code_version"] == train_mod.LOADED_VERSION

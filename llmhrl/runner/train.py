@@ -28,6 +28,11 @@ from llmhrl.runner.loggers import make_logger
 from llmhrl.runner.progress import Progress
 
 
+# the checkout's version when this process loaded llmhrl's code: what eval.json records (a run
+# that resumes or outlives later commits ran this code, not the HEAD at its end)
+LOADED_VERSION = code_version()
+
+
 def run_dir() -> Path:
     try:
         return Path(HydraConfig.get().runtime.output_dir)
@@ -134,7 +139,7 @@ def write_eval(out: Path, cfg: DictConfig, result: dict, provider, env_steps: in
         "train_env_steps": env_steps, "train_prior": provider.name if provider else None,
         "train_prior_is_language_model": provider.is_language_model if provider else None,
         "train_wall_s": time.perf_counter() - t0,
-        "code_version": code_version(),
+        "code_version": LOADED_VERSION,
     })
     (out / "eval.json").write_text(json.dumps(result, indent=2))
     return result
