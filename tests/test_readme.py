@@ -138,6 +138,9 @@ class Workdir:
         self.env = {**os.environ, "LLMHRL_CACHE_DIR": str(path / "cache"), "WANDB_MODE": "disabled",
                     "OPENAI_API_KEY": LOOPBACK_KEY}
         self.env.pop("RAY_ADDRESS", None)
+        # the local Ray's workers at Ray's default niceness (15) got 5% of a core beside the other
+        # test worker: the two-job Ray sweep took 135 s against 19 s with a core free
+        self.env["RAY_worker_niceness"] = "0"
         self.ran: dict[tuple, subprocess.CompletedProcess] = {}
 
     def run(self, argv: list[str], env: dict | None = None, timeout: int = 900):
