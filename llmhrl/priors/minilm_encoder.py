@@ -5,7 +5,7 @@ tokens, L2 normalization.
 Why not ``SentenceTransformer(path)``: importing sentence-transformers (and through it the
 transformers model zoo) took 3.4 s of a 7 s start-up here, in every run and every sweep worker
 that builds ``prior=minilm``; this module imports in milliseconds once torch is loaded, and loads
-the model in about 0.2 s. The embeddings are the same up to float rounding (compared with
+the model in about 0.3 s. The embeddings are the same up to float rounding (compared with
 sentence-transformers' in ``tests/test_priors.py``, within 1e-5).
 """
 
