@@ -83,15 +83,60 @@ def test_skill_head_equals_its_explicit_formula():
     tokens = np.random.RandomState(0).randint(0, 20, (7, 3))
     net = PolicyNet({"goal_tokens": ((10,), 20)}, 7, cfg, tokens, vocab_size=20)
     torch.nn.init.normal_(net.head[-1].weight)  # undo the near-zero init, so the check bites
-    h, text, bias = torch.randn(5, 32), torch.randint(0, 20, (5, 10)), torch.randn(5, 7)
-    goal, skills = net.words(text), net.words(net.skill_tokens)
-    m = torch.einsum("atd,bld->batl", skills, goal) / 8 ** 0.5
-    pre = (net.head_state(h).unsqueeze(1) + net.head_skill(skills.flatten(1))
-           + net.head_match(m.flatten(-2)))
-    expected = net.head(pre).squeeze(-1) + bias
-    got = net(h, text, bias)
-    assert got.shape == (5, 7)
-    torch.testing.assert_close(got, expected, rtol=1e-5, atol=1e-5)
+    h, bias = torch.randn(6, 32), torch.randn(6, 7)
+    distinct = torch.randint(0, 20, (6, 10))
+    repeated = distinct[torch.tensor([2, 0, 2, 2, 5, 0])]  # what a batch of one task looks like
+    for text in (distinct, repeated):
+        goal, skills = net.words(text), net.words(net.skill_tokens)
+        m = torch.einsum("atd,bld->batl", skills, goal) / 8 ** 0.5
+        pre = (net.head_state(h).unsqueeze(1) + net.head_skill(skills.flatten(1))
+               + net.head_match(m.flatten(-2)))
+        expected = net.head(pre).squeeze(-1) + bias
+        grad_expected = torch.autograd.grad(expected.square().sum(), list(net.parameters()))
+        got = net(h, text, bias)
+        assert got.shape == (6, 7)
+        torch.testing.assert_close(got, expected, rtol=1e-5, atol=1e-5)
+        # the per-goal computation sums the duplicates' gradients: the same gradient
+        grad_got = torch.autograd.grad(got.square().sum(), list(net.parameters()))
+        for gg, ge in zip(grad_got, grad_expected):
+            torch.testing.assert_close(gg, ge, rtol=1e-4, atol=1e-5)
+
+
+def test_distinct_rows_finds_every_row_even_on_a_hash_collision(monkeypatch):
+    from llmhrl.learners import ppo
+
+    x = torch.tensor([[1, 2, 3], [4, 5, 6], [1, 2, 3], [0, 0, 0], [4, 5, 6]])
+    rows, which = ppo.distinct_rows(x)
+    assert torch.equal(rows[which], x) and len(rows) == 3
+    # every row hashes alike: the check sees it and the exact fallback answers
+    monkeypatch.setattr(ppo, "_hash_weights", lambda n, device: torch.zeros(n, dtype=torch.long))
+    rows, which = ppo.distinct_rows(x)
+    assert torch.equal(rows[which], x) and len(rows) == 3
+    rows, which = ppo.distinct_rows(x[:1])
+    assert torch.equal(rows[which], x[:1])
+
+
+def test_grid_cells_in_one_combined_table_give_the_per_channel_sum():
+    """A cell is t0[type] + t1[color] + t2[state]; looked up in the table of their combinations
+    it has the same value bit for bit, and the tables get the same gradient."""
+    from llmhrl.learners.ppo import ObsEncoder
+
+    torch.manual_seed(0)
+    enc = ObsEncoder({"image": ((5, 5, 3), (11, 6, 3))}, embed_dim=8)
+    x = torch.stack([torch.randint(0, n, (16, 5, 5)) for n in (11, 6, 3)], -1)
+    tables = enc.embeds["image"]
+    expected = sum(t(x[..., c]) for c, t in enumerate(tables)).flatten(1)
+    got = enc(x)
+    assert torch.equal(got, expected)
+    w = torch.randn_like(got)
+    g_exp = torch.autograd.grad((expected * w).sum(), list(enc.parameters()))
+    g_got = torch.autograd.grad((got * w).sum(), list(enc.parameters()))
+    for a, b in zip(g_got, g_exp):
+        torch.testing.assert_close(a, b, rtol=1e-5, atol=1e-6)
+    bad = x.clone()
+    bad[0, 0, 0, 1] = 6  # a color outside its table of 6
+    with pytest.raises(IndexError, match="outside its table"):
+        enc(bad)
 
 
 def test_torch_threads_setting():
@@ -123,12 +168,25 @@ def test_tanh_linear_backward_is_the_gradient():
     from llmhrl.learners.ppo import _TanhLinear1
 
     gen = torch.Generator().manual_seed(0)
-    pre = torch.randn(3, 4, 5, dtype=torch.float64, generator=gen, requires_grad=True)
+    per_goal = torch.randn(3, 2, 5, dtype=torch.float64, generator=gen, requires_grad=True)
+    which = torch.tensor([1, 0, 1, 1])
+    state = torch.randn(4, 5, dtype=torch.float64, generator=gen, requires_grad=True)
     w = torch.randn(1, 5, dtype=torch.float64, generator=gen, requires_grad=True)
     b = torch.randn(1, dtype=torch.float64, generator=gen, requires_grad=True)
-    assert torch.autograd.gradcheck(_TanhLinear1.apply, (pre, w, b))
-    ref = torch.nn.functional.linear(pre.tanh(), w, b).squeeze(-1)
-    assert torch.allclose(_TanhLinear1.apply(pre, w, b), ref)
+    f = lambda g, s, w, b: _TanhLinear1.apply(g, which, s, w, b)  # noqa: E731
+    ref = torch.nn.functional.linear((per_goal[:, which] + state).tanh(), w, b).squeeze(-1)
+    got = f(per_goal, state, w, b)
+    assert torch.allclose(got, ref)
+    weights = torch.randn(ref.shape, dtype=torch.float64, generator=gen)
+    params = (per_goal, state, w, b)
+    for g_got, g_ref in zip(torch.autograd.grad((got * weights).sum(), params),
+                            torch.autograd.grad((ref * weights).sum(), params)):
+        assert torch.allclose(g_got, g_ref, rtol=1e-10, atol=1e-12)
+    # the backward reuses its buffer: a second backward through the same graph is refused
+    out = f(per_goal, state, w, b).sum()
+    out.backward(retain_graph=True)
+    with pytest.raises(RuntimeError, match="modified by an inplace operation"):
+        out.backward()
 
 
 def test_train_device_setting(tiny_cfg):

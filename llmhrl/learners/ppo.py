@@ -13,6 +13,7 @@ the option's duration in primitive steps (SMDP discounting).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -81,12 +82,37 @@ class ObsEncoder(nn.Module):
         for k, nd, x in zip(self.keys, self.ndims, obs):
             x = x.long()
             if self.grid[k]:
-                e = sum(table(x[..., c]) for c, table in enumerate(self.embeds[k]))
+                e = self._cells(self.embeds[k], x)
                 parts.append(e.flatten(start_dim=e.dim() - nd))
             else:
                 e = self.embeds[k](x)
                 parts.append(e.flatten(start_dim=e.dim() - nd - 1))
         return torch.cat(parts, dim=-1)
+
+    @staticmethod
+    def _cells(tables: nn.ModuleList, x: torch.Tensor) -> torch.Tensor:
+        """The sum of each channel's embedding, ``t0[x0] + t1[x1] + ...``, for every cell.
+
+        Where the channels' tables are small, it is one lookup in the table of every combination,
+        ``(t0[i] + t1[j]) + t2[k]`` (the same additions in the same order, so the same values),
+        indexed by ``(x0 * n1 + x1) * n2 + x2``: one gather and one ``index_add_`` backward
+        instead of one per channel. The parameters are the channels' tables either way."""
+        sizes = [t.num_embeddings for t in tables]
+        if len(tables) > 1 and math.prod(sizes) <= _MAX_COMBINED_ROWS:
+            combined, index = None, None
+            for c, table in enumerate(tables):
+                w = table.weight.view(*(1,) * c, sizes[c], *(1,) * (len(tables) - c - 1), -1)
+                combined = w if combined is None else combined + w
+                index = x[..., c] if index is None else index * sizes[c] + x[..., c]
+            dims = tuple(range(x.dim() - 1))  # what each lookup would raise:
+            if bool((x.amin(dims) < 0).any() | (x.amax(dims) >= x.new_tensor(sizes)).any()):
+                raise IndexError(f"an observation channel is outside its table (sizes {sizes})")
+            return _LookupIndexAdd.apply(combined.reshape(-1, combined.shape[-1]), index)
+        return sum(table(x[..., c]) for c, table in enumerate(tables))
+
+
+# the largest table of channel combinations built (MiniGrid's type x color x state is 198 rows)
+_MAX_COMBINED_ROWS = 4096
 
 
 class _LookupIndexAdd(torch.autograd.Function):
@@ -168,41 +194,93 @@ class PolicyNet(nn.Module):
     def forward(self, h: torch.Tensor, text: torch.Tensor, prior_bias: torch.Tensor) -> torch.Tensor:
         if self.words is None:
             return self.head(h) + prior_bias
-        goal = self.words(text.long())  # [B, L, d]
+        # A batch holds few distinct goals (a task has one, or one per layout): everything that
+        # depends on the goal and the skill only is computed once per distinct goal, and each
+        # state picks its goal's row.
+        goals, which = distinct_rows(text)
+        goal = self.words(goals.long())  # [G, L, d]
         skills = self.words(self.skill_tokens)  # [A, T, d]
         # The first layer on [h, skill words, matches], where the matches are
-        # m[b,a,t,l] = <skill[a,t], goal[b,l]> / sqrt(d), as one matrix product laid out [A, B, H]
-        # without materializing m:  sum_{t,l} W[h,t,l] m[b,a,t,l] + sum_{t,d} S[h,t,d] skill[a,t,d]
-        #   = sum_{t,d} skill[a,t,d] * (sum_l W[h,t,l] goal[b,l,d] / sqrt(d) + S[h,t,d]).
-        # q is built as [B, H, T*d], contiguous, and enters the product transposed (no copy).
+        # m[g,a,t,l] = <skill[a,t], goal[g,l]> / sqrt(d), as one matrix product laid out [A, G, H]
+        # without materializing m:  sum_{t,l} W[h,t,l] m[g,a,t,l] + sum_{t,d} S[h,t,d] skill[a,t,d]
+        #   = sum_{t,d} skill[a,t,d] * (sum_l W[h,t,l] goal[g,l,d] / sqrt(d) + S[h,t,d]).
+        # q is built as [G, H, T*d], contiguous, and enters the product transposed (no copy).
         a, t, d = skills.shape
-        b, length = goal.shape[:2]
+        g, length = goal.shape[:2]
         hh = self.head_state.out_features
-        q = torch.matmul(self.head_match.weight.view(hh * t, length), goal)  # [B, H*T, d]
-        q = torch.add(self.head_skill.weight.view(1, hh, t * d), q.view(b, hh, t * d), alpha=d ** -0.5)
-        state = self.head_state(h).reshape(1, -1)  # [1, B*H], the same for every skill
-        pre = torch.addmm(state, skills.reshape(a, t * d), q.view(b * hh, t * d).t()).view(a, b, hh)
+        q = torch.matmul(self.head_match.weight.view(hh * t, length), goal)  # [G, H*T, d]
+        q = torch.add(self.head_skill.weight.view(1, hh, t * d), q.view(g, hh, t * d), alpha=d ** -0.5)
+        per_goal = torch.mm(skills.reshape(a, t * d), q.view(g * hh, t * d).t()).view(a, g, hh)
         out = self.head[1]
-        return _TanhLinear1.apply(pre, out.weight, out.bias).t() + prior_bias  # [B, A]
+        logits = _TanhLinear1.apply(per_goal, which, self.head_state(h), out.weight, out.bias)
+        return logits.t() + prior_bias  # [B, A]
+
+
+def distinct_rows(x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """``(rows, which)`` with ``rows[which] == x``: the distinct rows of an integer matrix.
+
+    Rows are told apart by a hash (one ``unique`` over B numbers, not a sort of B rows), and the
+    result is checked: on a collision it falls back to ``torch.unique(dim=0)``."""
+    n = x.shape[0]
+    if n <= 1:
+        return x, torch.zeros(n, dtype=torch.long, device=x.device)
+    x = x.reshape(n, -1).long()
+    weights = _hash_weights(x.shape[1], x.device)
+    key = (x * weights).sum(1)  # wraps around in int64, which a hash may
+    keys, which = torch.unique(key, return_inverse=True)
+    first = torch.empty(len(keys), dtype=torch.long, device=x.device)
+    first.scatter_(0, which, torch.arange(n, device=x.device))  # one row of each group
+    rows = x[first]
+    if not torch.equal(rows[which], x):  # a hash collision
+        rows, which = torch.unique(x, dim=0, return_inverse=True)
+    return rows, which
+
+
+_HASH_WEIGHTS: dict = {}
+
+
+def _hash_weights(n: int, device) -> torch.Tensor:
+    key = (n, str(device))
+    if key not in _HASH_WEIGHTS:
+        gen = torch.Generator().manual_seed(12345)  # fixed: does not touch the run's RNG
+        w = torch.randint(1, 2**62, (n,), generator=gen, dtype=torch.long) | 1
+        _HASH_WEIGHTS[key] = w.to(device)
+    return _HASH_WEIGHTS[key]
 
 
 class _TanhLinear1(torch.autograd.Function):
-    """``Linear(H, 1)(tanh(pre)).squeeze(-1)`` for the per-skill head's [A, B, H] pre-activations:
-    the same function, with a backward of two elementwise passes instead of an outer-product
-    matrix product and ``tanh_backward`` on the largest tensor of the update."""
+    """``Linear(H, 1)(tanh(per_goal[:, which] + state)).squeeze(-1)``: the per-skill head's output
+    layer on its [A, B, H] pre-activations, built from the per-goal [A, G, H] part and the
+    per-state [B, H] part.
+
+    The same function as the separate operations, computed on one [A, B, H] buffer that this
+    function owns: the gather, the add and ``tanh`` run in place in it, and the backward turns it
+    into the pre-activations' gradient in place (``(1 - th * th) * w * grad``, the same roundings
+    in the same order) before reducing that onto the two parts. The buffer is the largest tensor
+    of the update (3.6 MB on KeyCorridor v1) and every fresh one is written to cold memory: done
+    as separate operations, each took about 2 ms of a 26 ms minibatch."""
 
     @staticmethod
-    def forward(ctx, pre: torch.Tensor, weight: torch.Tensor, bias: torch.Tensor) -> torch.Tensor:
-        th = pre.tanh()
-        ctx.save_for_backward(th, weight)
+    def forward(ctx, per_goal: torch.Tensor, which: torch.Tensor, state: torch.Tensor,
+                weight: torch.Tensor, bias: torch.Tensor) -> torch.Tensor:
+        # the add in place onto the gathered rows: the broadcast add with the [B, H] operand
+        # first writes its output in a strided order, measured 30x slower
+        th = per_goal.index_select(1, which).add_(state).tanh_()
+        ctx.save_for_backward(th, weight, which)
+        ctx.groups = per_goal.shape[1]
         return torch.matmul(th, weight.view(-1)) + bias
 
     @staticmethod
     def backward(ctx, grad: torch.Tensor):
-        th, weight = ctx.saved_tensors
+        th, weight, which = ctx.saved_tensors
         gw = torch.matmul(grad.reshape(1, -1), th.reshape(-1, th.shape[-1]))  # [1, H]
-        gpre = (1 - th * th).mul_(weight.view(-1)).mul_(grad.unsqueeze(-1))
-        return gpre, gw, grad.sum().view(1)
+        gpre = th.mul_(th)  # th is not needed again (a second backward is refused: retain_graph)
+        torch.sub(gpre.new_ones(()), gpre, out=gpre)
+        gpre.mul_(weight.view(-1)).mul_(grad.unsqueeze(-1))
+        g_state = gpre.sum(0)
+        a, _, h = gpre.shape
+        g_goal = gpre.new_zeros(a, ctx.groups, h).index_add_(1, which, gpre)
+        return g_goal, None, g_state, gw, grad.sum().view(1)
 
 
 class PPOLearner:
