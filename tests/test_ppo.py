@@ -162,6 +162,11 @@ def test_direct_module_calls_equal_the_tensordict_modules_the_loss_runs(tiny_cfg
     torch.manual_seed(3)
     dist = torch.distributions.Categorical(logits=wrapped["logits"])
     assert torch.equal(acted["action"], dist.sample())
+    assert torch.equal(acted["action_log_prob"], dist.log_prob(acted["action"]))
+    torch.manual_seed(4)  # and the generator is left where the distribution leaves it
+    runs = [learner.act(td.clone())["action"] for _ in range(3)]
+    torch.manual_seed(4)
+    assert all(torch.equal(a, dist.sample()) for a in runs)
 
 
 def test_tanh_linear_backward_is_the_gradient():

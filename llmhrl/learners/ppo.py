@@ -104,8 +104,8 @@ class ObsEncoder(nn.Module):
                 w = table.weight.view(*(1,) * c, sizes[c], *(1,) * (len(tables) - c - 1), -1)
                 combined = w if combined is None else combined + w
                 index = x[..., c] if index is None else index * sizes[c] + x[..., c]
-            dims = tuple(range(x.dim() - 1))  # what each lookup would raise:
-            if bool((x.amin(dims) < 0).any() | (x.amax(dims) >= x.new_tensor(sizes)).any()):
+            # what each lookup would raise (amax over rows: amin over dims is 20x slower than min)
+            if bool((x.min() < 0) | (x.reshape(-1, len(sizes)).amax(0) >= x.new_tensor(sizes)).any()):
                 raise IndexError(f"an observation channel is outside its table (sizes {sizes})")
             return _LookupIndexAdd.apply(combined.reshape(-1, combined.shape[-1]), index)
         return sum(table(x[..., c]) for c, table in enumerate(tables))
@@ -350,10 +350,12 @@ class PPOLearner:
         logits = self._logits(h, td)
         if greedy:
             td["action"] = logits.argmax(-1)
-        else:  # what the ProbabilisticActor samples
-            dist = torch.distributions.Categorical(logits=logits, validate_args=False)
-            td["action"] = dist.sample()
-            td["action_log_prob"] = dist.log_prob(td["action"])
+        else:  # what the ProbabilisticActor samples: Categorical(logits)'s own operations,
+            # without building the distribution object on every step (tested equal)
+            log_p = logits - logits.logsumexp(dim=-1, keepdim=True)
+            action = torch.multinomial(torch.softmax(log_p, dim=-1), 1, True)  # [B, 1]
+            td["action"] = action.squeeze(-1)
+            td["action_log_prob"] = log_p.gather(-1, action).squeeze(-1)
         td["state_value"] = self.value_head(h)
         return td
 
