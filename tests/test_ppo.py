@@ -208,3 +208,15 @@ def test_train_device_setting(tiny_cfg):
     if not torch.cuda.is_available():
         with pytest.raises(ConfigError, match="train.device=cuda but torch sees no GPU; use train.device=auto"):
             check(tiny_cfg("train.device=cuda"))
+
+
+def test_fast_embedding_backward_sums_like_index_add():
+    from llmhrl.learners.ppo import FastEmbedding
+
+    torch.manual_seed(0)
+    emb = FastEmbedding(198, 8)
+    x = torch.randint(0, 198, (512, 13, 13))
+    grad = torch.randn(512, 13, 13, 8)
+    (g,) = torch.autograd.grad(emb(x), [emb.weight], grad)
+    expected = torch.zeros(198, 8).index_add_(0, x.reshape(-1), grad.reshape(-1, 8))
+    assert torch.equal(g, expected)
