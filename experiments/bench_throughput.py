@@ -8,7 +8,9 @@ repetition trains the same run (default: ``task=key_corridor_v1 method=llmxhrl s
 default budget) with the base code, then with this checkout's, one after the other on an
 otherwise idle machine. Reported per side: process wall time (imports, building, training,
 evaluation), training-loop primitive steps/s (the budget over the loop's own time, from
-``metrics.jsonl``), evaluation success; and the ratios new / base. The prior's answers come
+``metrics.jsonl``), the loop's seconds per iteration (an iteration is 512 decisions, and the
+update costs the same for each: two runs' trajectories decide how many iterations a budget of
+primitive steps holds), evaluation success; and the ratios new / base. The prior's answers come
 from the shared disk cache on both sides after the first run, so run once to warm it
 (``--warm``) before timing.
 """
@@ -41,6 +43,10 @@ def run(code_dir: Path, out: Path, steps: int | None, overrides: list[str]) -> d
                  zip(rows, [0] + [r["env_steps"] for r in rows[:-1]]))
     ev = json.loads((out / "eval.json").read_text())
     return {"wall_s": round(wall, 1), "env_steps": rows[-1]["env_steps"],
+            # the update's cost is per iteration (512 decisions), not per primitive step, and two
+            # runs' trajectories decide how many decisions their budget holds
+            "iterations": rows[-1]["iteration"], "hl_steps": rows[-1]["hl_steps"],
+            "loop_s_per_iteration": round(loop_s / rows[-1]["iteration"], 4),
             "loop_steps_per_s": round(rows[-1]["env_steps"] / loop_s, 1),
             "whole_run_steps_per_s": round(rows[-1]["env_steps"] / wall, 1),
             "eval_success": ev["success_rate"], "train_success_last": rows[-1]["train_success"]}
@@ -76,6 +82,8 @@ def main() -> None:
                 "ratio_loop_steps_per_s": round(mean("new", "loop_steps_per_s")
                                                 / mean("base", "loop_steps_per_s"), 2),
                 "ratio_wall": round(mean("base", "wall_s") / mean("new", "wall_s"), 2),
+                "ratio_loop_iterations_per_s": round(mean("base", "loop_s_per_iteration")
+                                                     / mean("new", "loop_s_per_iteration"), 2),
             }))
         finally:
             subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(base_dir)],
