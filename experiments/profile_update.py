@@ -61,17 +61,10 @@ def main() -> None:
     text = mb.get(learner.text_key, None)
     hidden = learner.trunk(*obs).detach().requires_grad_()
 
-    def minibatch():
-        out = learner.loss_td(mb)
-        loss = out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]
-        learner.optim.zero_grad()
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(learner.params, learner.cfg.max_grad_norm)
-
     step = learner.obs_td(collector.obs)
     step["prior_bias"] = torch.zeros(len(envs), learner.n_actions)
     parts = {
-        "minibatch": minibatch,
+        "minibatch": lambda: learner.backward(mb),  # what update does per minibatch, less the step
         "trunk": lambda: learner.trunk(*obs).sum().backward(),
         "encoder": lambda: learner.trunk.encoder(*obs).sum().backward(),
         "head": lambda: learner.net(hidden, text, mb["prior_bias"]).sum().backward(),

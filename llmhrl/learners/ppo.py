@@ -95,7 +95,7 @@ class ObsEncoder(nn.Module):
 
         Where the channels' tables are small, it is one lookup in the table of every combination,
         ``(t0[i] + t1[j]) + t2[k]`` (the same additions in the same order, so the same values),
-        indexed by ``(x0 * n1 + x1) * n2 + x2``: one gather and one ``index_add_`` backward
+        indexed by ``(x0 * n1 + x1) * n2 + x2``: one gather and one accumulation in the backward
         instead of one per channel. The parameters are the channels' tables either way."""
         sizes = [t.num_embeddings for t in tables]
         if len(tables) > 1 and math.prod(sizes) <= _MAX_COMBINED_ROWS:
@@ -116,7 +116,7 @@ _MAX_COMBINED_ROWS = 4096
 
 
 class _LookupIndexAdd(torch.autograd.Function):
-    """``weight[x]`` whose backward accumulates with ``index_add_``: several times faster on CPU
+    """``weight[x]`` whose backward accumulates row by row: several times faster on CPU
     than the sort-based backward of ``nn.Embedding`` for small tables and large batches."""
 
     @staticmethod
@@ -375,6 +375,16 @@ class PPOLearner:
         """The PPO loss terms on a flat minibatch (the shared trunk runs once, here)."""
         return self.loss(self.common(mb))
 
+    def backward(self, mb: TensorDict) -> TensorDict:
+        """One minibatch's loss, its gradients and their clipping, before the optimizer's step;
+        returns the loss terms."""
+        out = self.loss_td(mb)
+        loss = out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]
+        self.optim.zero_grad()
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(self.params, self.cfg.max_grad_norm)
+        return out
+
     # -- learning ----------------------------------------------------------------------
     @torch.no_grad()
     def advantages(self, batch: TensorDict, next_value: torch.Tensor) -> None:
@@ -403,11 +413,7 @@ class PPOLearner:
             perm = torch.randperm(n, generator=generator).to(self.device)
             for start in range(0, n, self.cfg.minibatch_size):
                 mb = flat[perm[start : start + self.cfg.minibatch_size]]  # indexing copies
-                out = self.loss_td(mb)
-                loss = out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]
-                self.optim.zero_grad()
-                loss.backward()
-                torch.nn.utils.clip_grad_norm_(self.params, self.cfg.max_grad_norm)
+                out = self.backward(mb)
                 self.optim.step()
                 for k in ("loss_objective", "loss_critic", "entropy", "clip_fraction", "kl_approx"):
                     if k in out.keys():
