@@ -211,6 +211,8 @@ def _tiny_make(args: list[str], wd: Workdir) -> list[str]:
                  "ARGS=" + " ".join(f"{k}={v}" for k, v in TINY_PRETRAIN.items())]
     elif target == "prior-quality":  # every error rate, one method, one seed
         extra = [f"ARGS={sweep} method=llmxhrl", "PLOT_ARGS=--episodes 2"]
+    elif "FAST=1" in args:  # the Makefile's own PLOT_ARGS (--no-accuracy), as documented
+        extra = [f"ARGS={sweep}"]
     else:
         extra = [f"ARGS={sweep}", "PLOT_ARGS=--episodes 2"]
     user = [a for a in args[1:] if not a.startswith("ARGS=")]
