@@ -103,7 +103,12 @@ def summary(
     for run in find_runs(root):
         r = summarize(run)
         wall = f"{r['wall_s']:.0f}" if r["wall_s"] else "-"
-        typer.echo(f"| {r['task']} | {r['method']} | {r['prior']} | {r['seed']} | {r['eval_success']} "
+        ev = r["eval_success"]
+        if not r["finished"]:  # training, or stopped before its evaluation (it resumes)
+            budget = r["budget"]
+            ev = f"not evaluated ({r['train_env_steps']:,} of {budget:,} steps)" if isinstance(budget, int) \
+                else "not evaluated"
+        typer.echo(f"| {r['task']} | {r['method']} | {r['prior']} | {r['seed']} | {ev} "
                    f"| {r['steps_to_90']} | {r['train_env_steps']} | {wall} |")
 
 

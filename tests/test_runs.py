@@ -59,8 +59,17 @@ def test_interrupted_run_resumes_to_the_same_result(tiny_cfg, tmp_path, monkeypa
     with pytest.raises(KeyboardInterrupt):
         train(cfg, tmp_path / "cut")
     assert not (tmp_path / "cut" / "eval.json").exists()
+    # a run stopped before its evaluation is named from its config, with how far it got
+    from llmhrl.analysis.summary import summarize
+
+    part = summarize(tmp_path / "cut")
+    assert not part["finished"] and part["eval_success"] is None and part["budget"] == 3000
+    assert (part["task"], part["method"], part["seed"]) == (cfg.task.name, cfg.method.name, cfg.seed)
+    assert 0 < part["train_env_steps"] < 3000
     undo()
     train(cfg, tmp_path / "cut")
+    done = summarize(tmp_path / "cut")
+    assert done["finished"] and done["budget"] is None and done["task"] == cfg.task.name
     assert _metrics(tmp_path / "full") == _metrics(tmp_path / "cut")
     assert _eval(tmp_path / "full") == _eval(tmp_path / "cut")
 
