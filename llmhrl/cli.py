@@ -105,8 +105,7 @@ def summary(
         wall = f"{r['wall_s']:.0f}" if r["wall_s"] else "-"
         ev = r["eval_success"]
         if not r["finished"]:  # training, or stopped before its evaluation (it resumes)
-            budget = r["budget"]
-            ev = f"not evaluated ({r['train_env_steps']:,} of {budget:,} steps)" if isinstance(budget, int) \
+            ev = f"not evaluated ({r['train_env_steps']:,} of {r['budget']:,} steps)" if r["budget"] \
                 else "not evaluated"
         typer.echo(f"| {r['task']} | {r['method']} | {r['prior']} | {r['seed']} | {ev} "
                    f"| {r['steps_to_90']} | {r['train_env_steps']} | {wall} |")
@@ -228,14 +227,12 @@ def _accuracy_fn(out: Path, episodes: int):
     """``(task, runs) -> prior inspect`` of the runs' prior (cached as a JSON file in ``out``)."""
 
     def measured(task, runs):
-        import yaml
-
         from llmhrl.analysis.figures import PRIOR_METHODS, base_method
+        from llmhrl.analysis.summary import run_config
         from llmhrl.runner.prior_tools import compose_cfg, inspect
 
-        cfgs = [yaml.safe_load((r["dir"] / "config.yaml").read_text()) for r in runs
-                if (r["dir"] / "config.yaml").exists()
-                and base_method(r["method"]) in PRIOR_METHODS]
+        cfgs = [c for c in (run_config(r["dir"]) for r in runs
+                            if base_method(r["method"]) in PRIOR_METHODS) if c]
         if not cfgs:
             return None
         prior = cfgs[0]["prior"]

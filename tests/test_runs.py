@@ -69,7 +69,7 @@ def test_interrupted_run_resumes_to_the_same_result(tiny_cfg, tmp_path, monkeypa
     undo()
     train(cfg, tmp_path / "cut")
     done = summarize(tmp_path / "cut")
-    assert done["finished"] and done["budget"] is None and done["task"] == cfg.task.name
+    assert done["finished"] and done["budget"] == 3000 and done["task"] == cfg.task.name
     assert _metrics(tmp_path / "full") == _metrics(tmp_path / "cut")
     assert _eval(tmp_path / "full") == _eval(tmp_path / "cut")
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from llmhrl.analysis.summary import find_runs, steps_to_success
+from llmhrl.analysis.summary import find_runs, run_config, steps_to_success
 
 SKILLS_SUFFIX = "+learned skills"  # a run with skills=learned is its own line, next to the planner one
 LEARNED_ORDER = ("llmxhrl", "shaped", "vanilla", *(m + SKILLS_SUFFIX for m in ("llmxhrl", "shaped", "vanilla")))
@@ -46,14 +46,12 @@ def _color(m: str) -> str:
 
 def load_runs(root: Path) -> list[dict]:
     """Every finished run under ``root``: config, eval and (for learners) metrics."""
-    import yaml
-
     runs = []
     for d in find_runs(root):
         if not (d / "eval.json").exists():
             continue  # still training
         ev = json.loads((d / "eval.json").read_text())
-        cfg = yaml.safe_load((d / "config.yaml").read_text()) if (d / "config.yaml").exists() else {}
+        cfg = run_config(d)
         rows = []
         if (d / "metrics.jsonl").exists():
             rows = [json.loads(x) for x in (d / "metrics.jsonl").read_text().splitlines() if x.strip()]

@@ -36,13 +36,11 @@ def steps_to_success(rows: list[dict], threshold: float = 0.9, window: int = 3,
 
 
 def run_config(run_dir: Path) -> dict:
-    """The run's config.yaml as a plain dict ({} where there is none)."""
-    path = Path(run_dir) / "config.yaml"
-    if not path.exists():
-        return {}
-    from omegaconf import OmegaConf
+    """The run's resolved config.yaml as a plain dict ({} where there is none)."""
+    import yaml
 
-    return OmegaConf.to_container(OmegaConf.load(path), resolve=False)
+    path = Path(run_dir) / "config.yaml"
+    return (yaml.safe_load(path.read_text()) or {}) if path.exists() else {}
 
 
 def summarize(run_dir: Path) -> dict:
@@ -52,15 +50,14 @@ def summarize(run_dir: Path) -> dict:
     run_dir = Path(run_dir)
     rows = read_metrics(run_dir)
     ev = json.loads((run_dir / "eval.json").read_text()) if (run_dir / "eval.json").exists() else {}
-    cfg = {} if ev else run_config(run_dir)
-    train = cfg.get("train") or {}
+    cfg = run_config(run_dir)
     return {
         "run": str(run_dir), "task": ev.get("task", (cfg.get("task") or {}).get("name")),
         "method": ev.get("method", (cfg.get("method") or {}).get("name")),
         "seed": ev.get("seed", cfg.get("seed")), "prior": rows[0].get("prior") if rows else ev.get("prior"),
         "eval_success": ev.get("success_rate"), "train_env_steps": rows[-1]["env_steps"] if rows else 0,
         "steps_to_90": steps_to_success(rows, 0.9), "wall_s": ev.get("train_wall_s"),
-        "finished": bool(ev), "budget": train.get("env_steps") if not ev else None,
+        "finished": bool(ev), "budget": (cfg.get("train") or {}).get("env_steps"),
     }
 
 
