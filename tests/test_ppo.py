@@ -220,3 +220,60 @@ def test_fast_embedding_backward_sums_like_index_add():
     (g,) = torch.autograd.grad(emb(x), [emb.weight], grad)
     expected = torch.zeros(198, 8).index_add_(0, x.reshape(-1), grad.reshape(-1, 8))
     assert torch.equal(g, expected)
+
+
+def test_goal_cache_gives_the_uncached_logits_and_empties_when_parameters_change(tiny_cfg):
+    """Collection keeps each goal's part of the skill head between steps: the same logits bit for
+    bit as computing it anew, whichever other goals a batch holds; an optimizer step or a loaded
+    state empties the cache, so a changed policy is never scored with a stale part."""
+    from llmhrl.learners.ppo import PolicyNet, PPOConfig
+
+    torch.manual_seed(0)
+    cfg = PPOConfig(hidden=32, head_hidden=16, word_dim=8)
+    tokens = np.random.RandomState(0).randint(0, 20, (7, 3))
+    net = PolicyNet({"goal_tokens": ((10,), 20)}, 7, cfg, tokens, vocab_size=20)
+    torch.nn.init.normal_(net.head[-1].weight)
+    goals = torch.randint(0, 20, (9, 10))
+    cache: dict = {}
+    rng = np.random.RandomState(1)
+    with torch.no_grad():
+        for _ in range(12):  # batches of 1-16 states over changing subsets of the goals
+            b = int(rng.randint(1, 17))
+            text = goals[torch.as_tensor(rng.randint(0, int(rng.randint(1, 10)), b))]
+            h, bias = torch.randn(b, 32), torch.randn(b, 7)
+            assert torch.equal(net(h, text, bias, cache), net(h, text, bias))
+    assert 0 < len(cache) <= 9
+
+    cfg_, envs, learner, collector, prior = _setup(tiny_cfg)
+    batch = collector.collect(8, prior, lam=0.5)
+    assert learner._goal_cache
+    learner.advantages(batch, learner.value(learner.obs_td(collector.obs)))
+    state = {k: (v if k == "optim" else {n: t.clone() for n, t in v.items()}) for k, v in learner.state_dict().items()}
+    learner.update(batch, torch.Generator().manual_seed(0))
+    assert not learner._goal_cache  # emptied by the optimizer's steps
+    td = learner.obs_td(collector.obs)
+    td["prior_bias"] = prior(envs) * 0.5
+    torch.manual_seed(5)
+    acted = learner.act(td.clone())
+    assert learner._goal_cache and torch.equal(
+        acted["action_log_prob"],
+        torch.log_softmax(learner.logits(td), -1).gather(-1, acted["action"][:, None]).squeeze(-1))
+    learner.load_state_dict(state)  # back to the parameters before the update
+    assert not learner._goal_cache
+
+
+def test_sampling_draws_what_multinomial_draws():
+    """The actor's draw is torch.multinomial(probs, 1, True) (what Categorical samples): the same
+    actions from the same generator state; invalid probabilities raise."""
+    from llmhrl.learners.ppo import sample_categorical
+
+    probs = torch.softmax(torch.randn(64, 55) * 3, -1)
+    for seed in range(5):
+        torch.manual_seed(seed)
+        ref = torch.multinomial(probs, 1, True)
+        torch.manual_seed(seed)
+        assert torch.equal(sample_categorical(probs), ref)
+    bad = probs.clone()
+    bad[3, 2] = float("nan")
+    with pytest.raises(ValueError, match="NaN"):
+        sample_categorical(bad)

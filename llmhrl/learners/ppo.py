@@ -107,7 +107,7 @@ class ObsEncoder(nn.Module):
             # what each lookup would raise (amax over rows: amin over dims is 20x slower than min)
             if bool((x.min() < 0) | (x.reshape(-1, len(sizes)).amax(0) >= x.new_tensor(sizes)).any()):
                 raise IndexError(f"an observation channel is outside its table (sizes {sizes})")
-            return _LookupIndexAdd.apply(combined.reshape(-1, combined.shape[-1]), index)
+            return _lookup(combined.reshape(-1, combined.shape[-1]), index)
         return sum(table(x[..., c]) for c, table in enumerate(tables))
 
 
@@ -144,11 +144,19 @@ class _LookupIndexAdd(torch.autograd.Function):
         return gw, None
 
 
+def _lookup(weight: torch.Tensor, x: torch.Tensor) -> torch.Tensor:
+    """``weight[x]``: through :class:`_LookupIndexAdd` where a gradient is recorded, else the plain
+    lookup (the same values, without an autograd function's overhead on every collection step)."""
+    if torch.is_grad_enabled():
+        return _LookupIndexAdd.apply(weight, x)
+    return nn.functional.embedding(x, weight)
+
+
 class FastEmbedding(nn.Embedding):
     """``nn.Embedding`` with the same parameters and values and a faster CPU backward."""
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return _LookupIndexAdd.apply(self.weight, x)
+        return _lookup(self.weight, x)
 
 
 class Trunk(nn.Module):
@@ -194,13 +202,24 @@ class PolicyNet(nn.Module):
             self.head[-1].weight.mul_(0.01)
             self.head[-1].bias.zero_()
 
-    def forward(self, h: torch.Tensor, text: torch.Tensor, prior_bias: torch.Tensor) -> torch.Tensor:
+    def forward(self, h: torch.Tensor, text: torch.Tensor, prior_bias: torch.Tensor,
+                goal_cache: dict | None = None) -> torch.Tensor:
+        """``goal_cache`` (collection only: cleared whenever the parameters change) keeps each
+        goal's part of the head from one call to the next."""
         if self.words is None:
             return self.head(h) + prior_bias
         # A batch holds few distinct goals (a task has one, or one per layout): everything that
         # depends on the goal and the skill only is computed once per distinct goal, and each
         # state picks its goal's row.
         goals, which = distinct_rows(text)
+        per_goal = self.per_goal(goals) if goal_cache is None else self._cached(goals, goal_cache)
+        out = self.head[1]
+        args = (per_goal, which, self.head_state(h), out.weight, out.bias)
+        logits = _TanhLinear1.apply(*args) if torch.is_grad_enabled() else _tanh_linear1(*args)
+        return logits.t() + prior_bias  # [B, A]
+
+    def per_goal(self, goals: torch.Tensor) -> torch.Tensor:
+        """The goal-and-skill part of the per-skill head's first layer, [A, G, H] for [G, L] goals."""
         goal = self.words(goals.long())  # [G, L, d]
         skills = self.words(self.skill_tokens)  # [A, T, d]
         # The first layer on [h, skill words, matches], where the matches are
@@ -213,10 +232,19 @@ class PolicyNet(nn.Module):
         hh = self.head_state.out_features
         q = torch.matmul(self.head_match.weight.view(hh * t, length), goal)  # [G, H*T, d]
         q = torch.add(self.head_skill.weight.view(1, hh, t * d), q.view(g, hh, t * d), alpha=d ** -0.5)
-        per_goal = torch.mm(skills.reshape(a, t * d), q.view(g * hh, t * d).t()).view(a, g, hh)
-        out = self.head[1]
-        logits = _TanhLinear1.apply(per_goal, which, self.head_state(h), out.weight, out.bias)
-        return logits.t() + prior_bias  # [B, A]
+        return torch.mm(skills.reshape(a, t * d), q.view(g * hh, t * d).t()).view(a, g, hh)
+
+    def _cached(self, goals: torch.Tensor, cache: dict) -> torch.Tensor:
+        """:meth:`per_goal` with each goal's [A, H] slice kept in ``cache`` (keyed by its tokens):
+        during collection the parameters stay fixed, and the envs' goals repeat from step to step.
+        A goal's slice is the same whichever other goals it is computed with (tested)."""
+        keys = [row.tobytes() for row in goals.cpu().numpy()]
+        new = [i for i, k in enumerate(keys) if k not in cache]
+        if new:
+            part = self.per_goal(goals[new])
+            for j, i in enumerate(new):
+                cache[keys[i]] = part[:, j]
+        return torch.stack([cache[k] for k in keys], 1)
 
 
 def distinct_rows(x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -251,6 +279,17 @@ def _hash_weights(n: int, device) -> torch.Tensor:
     return _HASH_WEIGHTS[key]
 
 
+def _tanh_hidden(per_goal: torch.Tensor, which: torch.Tensor, state: torch.Tensor) -> torch.Tensor:
+    # the add in place onto the gathered rows: the broadcast add with the [B, H] operand first
+    # writes its output in a strided order, measured 30x slower
+    return per_goal.index_select(1, which).add_(state).tanh_()
+
+
+def _tanh_linear1(per_goal, which, state, weight, bias) -> torch.Tensor:
+    """:class:`_TanhLinear1`'s forward where no gradient is recorded (the same operations)."""
+    return torch.matmul(_tanh_hidden(per_goal, which, state), weight.view(-1)) + bias
+
+
 class _TanhLinear1(torch.autograd.Function):
     """``Linear(H, 1)(tanh(per_goal[:, which] + state)).squeeze(-1)``: the per-skill head's output
     layer on its [A, B, H] pre-activations, built from the per-goal [A, G, H] part and the
@@ -266,9 +305,7 @@ class _TanhLinear1(torch.autograd.Function):
     @staticmethod
     def forward(ctx, per_goal: torch.Tensor, which: torch.Tensor, state: torch.Tensor,
                 weight: torch.Tensor, bias: torch.Tensor) -> torch.Tensor:
-        # the add in place onto the gathered rows: the broadcast add with the [B, H] operand
-        # first writes its output in a strided order, measured 30x slower
-        th = per_goal.index_select(1, which).add_(state).tanh_()
+        th = _tanh_hidden(per_goal, which, state)
         ctx.save_for_backward(th, weight, which)
         ctx.groups = per_goal.shape[1]
         return torch.matmul(th, weight.view(-1)) + bias
@@ -284,6 +321,19 @@ class _TanhLinear1(torch.autograd.Function):
         a, _, h = gpre.shape
         g_goal = gpre.new_zeros(a, ctx.groups, h).index_add_(1, which, gpre)
         return g_goal, None, g_state, gw, grad.sum().view(1)
+
+
+def sample_categorical(probs: torch.Tensor) -> torch.Tensor:
+    """One draw per row of ``probs`` [B, A], shape [B, 1]: what the ProbabilisticActor samples
+    (``Categorical(logits).sample()``, which is ``torch.multinomial(probs, 1, True)``), with the
+    same random numbers and the same result. For one sample multinomial computes
+    ``argmax(probs / q)`` with ``q ~ Exp(1)`` (the Gumbel-max trick); this does that directly,
+    without its argument checks, whose reductions and host synchronizations cost more than the
+    draw on every collection step. Invalid probabilities still raise (one check)."""
+    if not bool(torch.isfinite(probs).all()):
+        raise ValueError("the policy's action probabilities contain NaN or inf")
+    q = torch.empty_like(probs).exponential_(1)
+    return torch.div(probs, q, out=q).argmax(-1, keepdim=True)
 
 
 class PPOLearner:
@@ -328,6 +378,13 @@ class PPOLearner:
         self.trunk.to(self.device)
         self.params = [*self.common.parameters(), *self.loss.parameters()]
         self.optim = torch.optim.Adam(self.params, lr=cfg.lr, eps=1e-5, fused=True)
+        # each goal's part of the per-skill head, kept while the parameters stay as they are
+        # (collection): an optimizer step or a loaded state empties it
+        self._goal_cache: dict = {}
+        self.optim.register_step_post_hook(self._params_changed)
+
+    def _params_changed(self, *_) -> None:
+        self._goal_cache.clear()
 
     # -- collection --------------------------------------------------------------------
     def obs_td(self, obs: list[dict[str, np.ndarray]]) -> TensorDict:
@@ -340,9 +397,9 @@ class PPOLearner:
     def _hidden(self, td: TensorDict) -> torch.Tensor:
         return self.trunk(*(td[k] for k in self.obs_keys))
 
-    def _logits(self, h: torch.Tensor, td: TensorDict) -> torch.Tensor:
+    def _logits(self, h: torch.Tensor, td: TensorDict, goal_cache: dict | None = None) -> torch.Tensor:
         # the plain head (skill_head=false) reads no text, and its observations may have none
-        return self.net(h, td.get(self.text_key, None), td["prior_bias"])
+        return self.net(h, td.get(self.text_key, None), td["prior_bias"], goal_cache)
 
     @torch.no_grad()
     def act(self, td: TensorDict, greedy: bool = False) -> TensorDict:
@@ -350,13 +407,12 @@ class PPOLearner:
         The modules are called on tensors directly: the same operations as the TensorDict
         wrappers that the loss uses, without their per-call overhead."""
         h = self._hidden(td)
-        logits = self._logits(h, td)
+        logits = self._logits(h, td, self._goal_cache)
         if greedy:
             td["action"] = logits.argmax(-1)
-        else:  # what the ProbabilisticActor samples: Categorical(logits)'s own operations,
-            # without building the distribution object on every step (tested equal)
+        else:
             log_p = logits - logits.logsumexp(dim=-1, keepdim=True)
-            action = torch.multinomial(torch.softmax(log_p, dim=-1), 1, True)  # [B, 1]
+            action = sample_categorical(torch.softmax(log_p, dim=-1))  # [B, 1]
             td["action"] = action.squeeze(-1)
             td["action_log_prob"] = log_p.gather(-1, action).squeeze(-1)
         td["state_value"] = self.value_head(h)
@@ -425,6 +481,7 @@ class PPOLearner:
                 "critic": self.critic.state_dict(), "optim": self.optim.state_dict()}
 
     def load_state_dict(self, state: dict) -> None:
+        self._params_changed()
         self.common.load_state_dict(state["common"])
         self.actor.load_state_dict(state["actor"])
         self.critic.load_state_dict(state["critic"])
