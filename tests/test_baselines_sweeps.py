@@ -23,6 +23,10 @@ def test_every_method_runs_end_to_end(method, tiny_cfg, tmp_path):
         assert result["success_rate"] == 1.0 and result["prior_queries"] == 0
     if method == "saycan":  # follows an exact prior, and needs it at deployment
         assert result["success_rate"] == 1.0 and result["prior_queries"] > 0
+        # and eval.json says how the prior answered (its own memory, the model, the caches)
+        assert result["prior_queries"] == result["prior_memo_hits"] + result["prior_calls"]
+        assert result["prior_calls"] == (result["prior_live_calls"] + result["prior_cache_hits"]
+                                         + result["prior_shipped_hits"])
     learns = method in ("llmxhrl", "vanilla", "shaped")
     assert (tmp_path / "metrics.jsonl").exists() == learns
 

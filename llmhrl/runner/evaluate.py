@@ -129,7 +129,8 @@ def evaluate_fixed(env, method: str, episodes: int, seed: int = 0, provider=None
         result.update({"prior_queries": 0, "prior": None})
     elif method == "saycan":
         result = run_episodes(env, saycan_policy(provider, seed), episodes, seed)
-        result.update({"prior_queries": provider.stats.queries, "prior": provider.name,
+        # it asks the prior at deployment: how its answers came (model, cache, shipped) is its cost
+        result.update({**provider.stats.as_metrics(), "prior": provider.name,
                        "prior_is_language_model": provider.is_language_model})
     else:
         raise ValueError(f"unknown fixed policy {method!r}")
