@@ -107,8 +107,9 @@ def summary(
         if not r["finished"]:  # training, or stopped before its evaluation (it resumes)
             ev = f"not evaluated ({r['train_env_steps']:,} of {r['budget']:,} steps)" if r["budget"] \
                 else "not evaluated"
-        typer.echo(f"| {r['task']} | {r['method']} | {r['prior']} | {r['seed']} | {ev} "
-                   f"| {r['steps_to_90']} | {r['train_env_steps']} | {wall} |")
+        s90 = "-" if r["steps_to_90"] is None else r["steps_to_90"]  # as the results pages write them
+        typer.echo(f"| {r['task']} | {r['method']} | {r['prior'] or 'none'} | {r['seed']} | {ev} "
+                   f"| {s90} | {r['train_env_steps']} | {wall} |")
 
 
 prior_app = typer.Typer(help="Language-model priors: warm the cache, export/import answers, "

@@ -66,6 +66,12 @@ def test_interrupted_run_resumes_to_the_same_result(tiny_cfg, tmp_path, monkeypa
     assert not part["finished"] and part["eval_success"] is None and part["budget"] == 3000
     assert (part["task"], part["method"], part["seed"]) == (cfg.task.name, cfg.method.name, cfg.seed)
     assert 0 < part["train_env_steps"] < 3000
+    from typer.testing import CliRunner
+
+    from llmhrl.cli import app
+
+    table = CliRunner().invoke(app, ["summary", str(tmp_path / "cut")]).output
+    assert "not evaluated (" in table and "of 3,000 steps)" in table and "None" not in table
     undo()
     train(cfg, tmp_path / "cut")
     done = summarize(tmp_path / "cut")
