@@ -54,13 +54,14 @@ docs-results:
 	  { echo "docs-results: no full-budget sweep under $(ROOT)multirun/ (make reproduce-figures runs them)"; exit 1; }
 	@for d in $(RESULT_SWEEPS); do $(BIN)/llmhrl results $$d --out $(ROOT)docs/results || exit 1; done
 
-# the shipped model's answers in the shared cache (from the figure sweeps) -> llmhrl/priors/shipped/,
-# merged with those already shipped; prior=smollm answers from them what the cache lacks
-SHIPPED_ANSWERS ?= $(ROOT)llmhrl/priors/shipped/smollm_answers.jsonl.gz
+# the shipped model's answers in the shared cache (from the figure sweeps) -> llmhrl/priors/shipped/smollm/,
+# as one more shard holding the answers that none of the shipped ones has (the repository grows by
+# the new answers only); prior=smollm answers from them what the cache lacks
+SHIPPED_ANSWERS ?= $(ROOT)llmhrl/priors/shipped/smollm
 ship-answers:
-	mkdir -p $(dir $(SHIPPED_ANSWERS))
+	mkdir -p $(SHIPPED_ANSWERS)
 	$(BIN)/llmhrl prior export $(SHIPPED_ANSWERS) prior=smollm --provider smollm \
-	  --model SmolLM2-135M-Instruct.Q4_1.gguf --merge
+	  --model SmolLM2-135M-Instruct.Q4_1.gguf
 
 bench:
 	$(BIN)/python $(ROOT)experiments/bench_option_env.py

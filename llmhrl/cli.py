@@ -174,7 +174,8 @@ def prior_warm(
 
 @prior_app.command("export")
 def prior_export(
-    file: Path = typer.Argument(..., help="JSONL file to write (gzipped where it ends in .gz)"),
+    file: Path = typer.Argument(..., help="JSONL file to write (gzipped where it ends in .gz), or a "
+                                "directory of shards: the answers none of its files holds go to its next one"),
     overrides: list[str] = _OVERRIDES,
     provider: str = typer.Option(None, help="only this provider's answers (e.g. smollm)"),
     model: str = typer.Option(None, help="only this model's answers (the identity's model field)"),
@@ -182,6 +183,15 @@ def prior_export(
 ) -> None:
     """Write every cached answer to a JSONL file that prior=replay prior.file=FILE reads."""
     cache = _cache(overrides)
+    if file.is_dir():
+        from llmhrl.priors.cache import shard_files
+
+        before = set(shard_files(file))
+        n = cache.export(file, provider=provider, model=model)
+        made = sorted(set(shard_files(file)) - before)
+        typer.echo(f"exported {n} new answers from {cache.directory} to {made[0]}" if made else
+                   f"nothing new: every answer of {cache.directory} is already in {file}")
+        return
     n = cache.export(file, provider=provider, model=model, merge=merge)
     typer.echo(f"exported {n} answers from {cache.directory} to {file}")
 

@@ -387,6 +387,20 @@ def test_gzip_export_filters_merges_and_a_corrupt_file_is_a_clear_error(tmp_path
     assert sorted(r["key"] for r in read_records(f)) == ["k0", "k2"]
     assert c.export(f, provider="local", merge=True) == 3 and c.export(f, provider="local") == 1
     assert c.export(f, provider="smollm", model="other") == 0
+    # into a directory of shards (how answers ship): only what none of its files holds, as a new file
+    shards = tmp_path / "shipped"
+    shards.mkdir()
+    assert c.export(shards, provider="smollm") == 2 and [p.name for p in shards.iterdir()] == ["answers-01.jsonl.gz"]
+    assert c.export(shards, provider="smollm") == 0 and len(list(shards.iterdir())) == 1
+    c.set("k3", {"key": "k3", "prompt": "p", "identity": {"provider": "smollm", "model": "m"},
+                 "response": {"p_yes": [0.25]}})
+    assert c.export(shards) == 2  # k1 (local) and k3 are new
+    assert sorted(p.name for p in shards.iterdir()) == ["answers-01.jsonl.gz", "answers-02.jsonl.gz"]
+    assert sorted(r["key"] for r in read_records(shards / "answers-02.jsonl.gz")) == ["k1", "k3"]
+    from llmhrl.priors.smollm import shipped_answers
+
+    assert sorted(shipped_answers(str(shards))) == ["k0", "k1", "k2", "k3"]
+    assert shipped_answers(str(shards))["k3"].tolist() == [0.25]
     c.export(f)
     f.write_bytes(f.read_bytes()[:-20])  # truncated
     with pytest.raises(CacheError, match="a.jsonl.gz is unreadable"):

@@ -99,12 +99,21 @@ class ResponseCache:
                merge: bool = False) -> int:
         """Write every record (of ``provider`` and ``model`` only, where given) as one JSON line,
         gzipped where ``path`` ends in ``.gz``; ``merge`` keeps the records already in ``path``.
-        Returns how many the file holds."""
+        Returns how many the file holds.
+
+        Where ``path`` is a directory of shards (as the answers shipped with llmhrl are), only
+        the records that none of its files holds are written, as its next shard
+        (``answers-NN.jsonl.gz``; none when nothing is new): a repository that ships answers
+        then grows by the new ones, not by a rewritten file. Returns how many were new."""
+        chosen = [rec for rec in self.records() if _matches(rec, provider, model)]
+        if Path(path).is_dir():
+            have = {r["key"] for f in shard_files(path) for r in read_records(f)}
+            new = {rec["key"]: rec for rec in chosen if rec["key"] not in have}
+            if new:
+                write_records(next_shard(path), new.values())
+            return len(new)
         recs = {r["key"]: r for r in read_records(path)} if merge and Path(path).exists() else {}
-        for rec in self.records():
-            ident = rec.get("identity", {})
-            if (provider is None or ident.get("provider") == provider) and (model is None or ident.get("model") == model):
-                recs[rec["key"]] = rec
+        recs.update((rec["key"], rec) for rec in chosen)
         write_records(path, recs.values())
         return len(recs)
 
@@ -119,6 +128,30 @@ class ResponseCache:
 
     def close(self) -> None:
         self._cache.close()
+
+
+def _matches(rec: dict, provider: str | None, model: str | None) -> bool:
+    ident = rec.get("identity", {})
+    return (provider is None or ident.get("provider") == provider) and (model is None or ident.get("model") == model)
+
+
+SHARD = "answers-{:02d}.jsonl.gz"
+
+
+def shard_files(path: str | Path) -> list[Path]:
+    """The record files of ``path``: itself, or a directory's ``*.jsonl`` / ``*.jsonl.gz`` in name order."""
+    path = Path(path)
+    if not path.is_dir():
+        return [path]
+    return sorted(p for p in path.iterdir() if p.name.endswith((".jsonl", ".jsonl.gz")))
+
+
+def next_shard(path: str | Path) -> Path:
+    """The first free ``answers-NN.jsonl.gz`` name in directory ``path``."""
+    n = 1
+    while (Path(path) / SHARD.format(n)).exists():
+        n += 1
+    return Path(path) / SHARD.format(n)
 
 
 def _open(path: Path, mode: str):

@@ -46,18 +46,21 @@ from llmhrl.priors.prompts import TEMPLATE_VERSION, PromptSet, context
 WHEEL_MODEL = "SmolLM2-135M-Instruct.Q4_1.gguf"
 CONTENT_FREE_GOAL = "N/A"
 # the answers that the figure sweeps got from the shipped model, keyed as the disk cache is
-# (model file hash, template version, full prompt): `make ship-answers` writes it
-SHIPPED_ANSWERS = Path(__file__).parent / "shipped" / "smollm_answers.jsonl.gz"
+# (model file hash, template version, full prompt): a directory of shards, to which `make
+# ship-answers` adds one holding the answers that none of them has
+SHIPPED_ANSWERS = Path(__file__).parent / "shipped" / "smollm"
 
 
 @functools.lru_cache(maxsize=4)
 def shipped_answers(path: str) -> dict[str, np.ndarray]:
-    """key -> P(yes) of a shipped answers file (empty where there is none)."""
-    from llmhrl.priors.cache import read_records
+    """key -> P(yes) of a shipped answers file, or of every shard of a directory of them (empty
+    where there is none)."""
+    from llmhrl.priors.cache import read_records, shard_files
 
     if not Path(path).exists():
         return {}
-    return {r["key"]: np.asarray(r["response"]["p_yes"], dtype=np.float64) for r in read_records(path)}
+    return {r["key"]: np.asarray(r["response"]["p_yes"], dtype=np.float64)
+            for f in shard_files(path) for r in read_records(f)}
 
 
 def shipped_model() -> Path:

@@ -174,7 +174,8 @@ def smollm_prior(cfg: DictConfig) -> PriorProvider:
 
 
 def _shipped_file(value, default):
-    """prior.shipped: true (the answers shipped with llmhrl), false (none) or a file's path."""
+    """prior.shipped: true (the answers shipped with llmhrl), false (none), or the path of a file
+    (or a directory of files) written by `llmhrl prior export`."""
     if value is True or str(value).lower() == "true":
         return default
     if value in (None, False) or str(value).lower() in ("false", "none", "null", ""):
