@@ -36,7 +36,7 @@ def main() -> None:
         last = rows[-1]["env_steps"] if rows else 0
         cells = [f"{v:.2f}" if g <= last else "" for g, v in zip(grid, curve(rows, grid))]
         ev = f"{s['eval_success']:.2f}" if s["finished"] else f"not evaluated ({last:,} steps)"
-        print(f"| {s['task']} {s['method']} seed {s['seed']} | {s['prior']} | " + " | ".join(cells)
+        print(f"| {s['task']} {s['method']} seed {s['seed']} | {s['prior'] or 'none'} | " + " | ".join(cells)
               + f" | {_k(steps_to_success(rows, 0.5))} | {_k(steps_to_success(rows, 0.9))} | {ev} |")
 
 
