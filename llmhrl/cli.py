@@ -198,7 +198,7 @@ def prior_export(
 
 @prior_app.command("import")
 def prior_import(
-    file: Path = typer.Argument(..., help="JSONL file written by `llmhrl prior export`"),
+    file: Path = typer.Argument(..., help="JSONL file written by `llmhrl prior export` (or a directory of them)"),
     overrides: list[str] = _OVERRIDES,
 ) -> None:
     """Add the answers of an exported file to the shared cache."""

@@ -401,6 +401,7 @@ def test_gzip_export_filters_merges_and_a_corrupt_file_is_a_clear_error(tmp_path
 
     assert sorted(shipped_answers(str(shards))) == ["k0", "k1", "k2", "k3"]
     assert shipped_answers(str(shards))["k3"].tolist() == [0.25]
+    assert ResponseCache(tmp_path / "fresh").import_(shards) == 4  # every shard of the directory
     c.export(f)
     f.write_bytes(f.read_bytes()[:-20])  # truncated
     with pytest.raises(CacheError, match="a.jsonl.gz is unreadable"):

@@ -118,9 +118,10 @@ class ResponseCache:
         return len(recs)
 
     def import_(self, path: str | Path) -> int:
-        """Add the records of an exported file (existing keys are kept); returns how many new."""
+        """Add the records of an exported file, or of every file of a directory of them (existing
+        keys are kept); returns how many new."""
         n = 0
-        for rec in read_records(path):
+        for rec in (r for f in shard_files(path) for r in read_records(f)):
             if rec["key"] not in self._cache:
                 self._cache.set(rec["key"], rec)
                 n += 1
