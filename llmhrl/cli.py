@@ -183,13 +183,12 @@ def prior_export(
 ) -> None:
     """Write every cached answer to a JSONL file that prior=replay prior.file=FILE reads."""
     cache = _cache(overrides)
-    if file.is_dir():
-        from llmhrl.priors.cache import shard_files
+    if file.is_dir():  # a directory of shards: the new answers go to its next file
+        from llmhrl.priors.cache import next_shard
 
-        before = set(shard_files(file))
+        shard = next_shard(file)
         n = cache.export(file, provider=provider, model=model)
-        made = sorted(set(shard_files(file)) - before)
-        typer.echo(f"exported {n} new answers from {cache.directory} to {made[0]}" if made else
+        typer.echo(f"exported {n} new answers from {cache.directory} to {shard}" if n else
                    f"nothing new: every answer of {cache.directory} is already in {file}")
         return
     n = cache.export(file, provider=provider, model=model, merge=merge)

@@ -107,7 +107,7 @@ class ResponseCache:
         then grows by the new ones, not by a rewritten file. Returns how many were new."""
         chosen = [rec for rec in self.records() if _matches(rec, provider, model)]
         if Path(path).is_dir():
-            have = {r["key"] for f in shard_files(path) for r in read_records(f)}
+            have = {r["key"] for r in read_records(path)}
             new = {rec["key"]: rec for rec in chosen if rec["key"] not in have}
             if new:
                 write_records(next_shard(path), new.values())
@@ -121,7 +121,7 @@ class ResponseCache:
         """Add the records of an exported file, or of every file of a directory of them (existing
         keys are kept); returns how many new."""
         n = 0
-        for rec in (r for f in shard_files(path) for r in read_records(f)):
+        for rec in read_records(path):
             if rec["key"] not in self._cache:
                 self._cache.set(rec["key"], rec)
                 n += 1
@@ -170,8 +170,14 @@ def write_records(path: str | Path, records) -> None:
 
 
 def read_records(path: str | Path) -> Iterator[dict]:
-    """Records of an exported JSONL file (or .jsonl.gz); a malformed line fails with its line number."""
-    path = Path(path)
+    """Records of an exported JSONL file (or .jsonl.gz), or of every such file of a directory
+    (:func:`shard_files`, as the answers shipped with llmhrl are kept); a malformed line fails
+    with its file and line number."""
+    for f in shard_files(path):
+        yield from _read_file(f)
+
+
+def _read_file(path: Path) -> Iterator[dict]:
     if not path.exists():
         raise FileNotFoundError(f"replay file {path} does not exist; write one with `llmhrl prior export`")
     i = 0

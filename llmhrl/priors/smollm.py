@@ -55,12 +55,11 @@ SHIPPED_ANSWERS = Path(__file__).parent / "shipped" / "smollm"
 def shipped_answers(path: str) -> dict[str, np.ndarray]:
     """key -> P(yes) of a shipped answers file, or of every shard of a directory of them (empty
     where there is none)."""
-    from llmhrl.priors.cache import read_records, shard_files
+    from llmhrl.priors.cache import read_records
 
     if not Path(path).exists():
         return {}
-    return {r["key"]: np.asarray(r["response"]["p_yes"], dtype=np.float64)
-            for f in shard_files(path) for r in read_records(f)}
+    return {r["key"]: np.asarray(r["response"]["p_yes"], dtype=np.float64) for r in read_records(path)}
 
 
 def shipped_model() -> Path:

@@ -239,7 +239,7 @@ def check_prior_access(cfg: DictConfig) -> None:
 
 
 def llm_prior(cfg: DictConfig, preflight: bool = True):
-    from llmhrl.priors.cache import CacheError, ResponseCache, default_dir, read_records, shard_files
+    from llmhrl.priors.cache import CacheError, ResponseCache, default_dir, read_records
     from llmhrl.priors.llm import LiteLLMClient, LLMPrior, RecordStore, ReplayClient
 
     p = cfg.prior
@@ -249,8 +249,7 @@ def llm_prior(cfg: DictConfig, preflight: bool = True):
     try:
         if p.name == "replay":
             if p.file:
-                records = [r for f in shard_files(p.file) for r in read_records(f)]  # a file, or a directory of them
-                source = str(p.file)
+                records, source = list(read_records(p.file)), str(p.file)  # a file, or a directory of them
             else:
                 directory = default_dir(p.cache_dir)
                 records, source = list(ResponseCache(directory, p.cache_size_gb).records()), str(directory)
