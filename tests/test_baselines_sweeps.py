@@ -82,6 +82,15 @@ def test_finished_sweep_is_skipped_when_rerun(tmp_path):
     assert len(stamps) == 2
     assert run_cli(*args).returncode == 0
     assert {p: p.stat().st_mtime_ns for p in tmp_path.rglob("eval.json")} == stamps
+    # each job's train.log (Hydra's job log) has the run's lines, its progress and the skip
+    logs = {p.parent.name: p.read_text() for p in tmp_path.rglob("train.log")}
+    assert len(logs) == 2
+    vanilla = next(v for k, v in logs.items() if "vanilla" in k)
+    for mark in ("unlock_reach/vanilla/seed0: prior none", "started afresh", "[llmhrl.run.progress]",
+                 "200/200 steps (100%)", "evaluation: success", "finished before", "skipped"):
+        assert mark in vanilla, (mark, vanilla)
+    oracle = next(v for k, v in logs.items() if "oracle" in k)
+    assert "does not learn" in oracle and "evaluation: success 1.00" in oracle
 
 
 # The Ray launcher on a local Ray: tests/test_readme.py runs the README's cluster command that way.

@@ -48,3 +48,15 @@ def test_a_bar_on_a_terminal_and_nothing_when_disabled():
     p.update_to(1000)
     p.close()
     assert quiet.getvalue() == ""
+
+
+def test_log_gets_the_plain_lines_under_a_bar_and_when_disabled():
+    for stream, enabled in ((_Tty(), True), (io.StringIO(), False)):
+        lines = []
+        p = Progress(1000, stream=stream, enabled=enabled, every_s=1e9, log=lines.append)
+        for n in range(0, 1001, 10):
+            p.update_to(n, success="0.5")
+        p.close()
+        assert 19 <= len(lines) <= 21 and lines[-1].startswith(": 1000/1000 steps (100%), success 0.5")
+        assert all("\r" not in line for line in lines)
+    assert stream.getvalue() == ""  # disabled: the stream still gets nothing

@@ -74,6 +74,15 @@ def test_interrupted_run_resumes_to_the_same_result(tiny_cfg, tmp_path, monkeypa
     assert "not evaluated (" in table and "of 3,000 steps)" in table and "None" not in table
     undo()
     train(cfg, tmp_path / "cut")
+    # the run's own log says what happened in its directory, in order (not under Hydra here: the
+    # run opens train.log itself)
+    log = (tmp_path / "cut" / "train.log").read_text()
+    marks = ["started afresh", "stopped by KeyboardInterrupt",  # in the 6th iteration; checkpoints
+             "resumed from its checkpoint at iteration 4", "evaluation: success"]  # every 2
+    at = [log.find(m) for m in marks]
+    assert -1 not in at and at == sorted(at), log
+    assert "prior simulated(error_rate=0.1) (not a language model)" in log
+    assert log.count("steps (") >= 2  # progress lines, though train.progress is off here
     done = summarize(tmp_path / "cut")
     assert done["finished"] and done["budget"] == 3000 and done["task"] == cfg.task.name
     assert _metrics(tmp_path / "full") == _metrics(tmp_path / "cut")

@@ -4,7 +4,9 @@ A bar redraws several times a second; written into a file (a sweep job's log, Sl
 CI) that is thousands of carriage-return frames per run. Where the stream is not a terminal,
 :class:`Progress` prints one plain line when another ``every_frac`` of the total is done or
 ``every_s`` seconds have passed since the last line, whichever comes first, and a last line at
-the end: a 150k-step run writes about 20-40 lines.
+the end: a 150k-step run writes about 20-40 lines. ``log`` (a callable) receives those plain
+lines too, whether or not anything is shown: a run's ``train.log`` gets them under a bar and with
+``train.progress=false``.
 """
 
 from __future__ import annotations
@@ -17,19 +19,21 @@ from collections.abc import Iterable, Iterator
 class Progress:
     """Counts towards ``total``; ``update_to(n, **postfix)`` after each unit of work.
 
-    ``enabled=False`` shows nothing; ``bar=None`` (the default) picks the tqdm bar when the
+    ``enabled=False`` shows nothing (``log`` still gets the plain lines); ``bar=None`` (the default) picks the tqdm bar when the
     stream is a terminal and plain lines otherwise."""
 
     def __init__(self, total: int, initial: int = 0, unit: str = "step", desc: str = "",
                  enabled: bool = True, bar: bool | None = None, every_frac: float = 0.05,
-                 every_s: float = 30.0, stream=None):
+                 every_s: float = 30.0, stream=None, log=None):
         self.total, self.n, self.unit, self.desc = int(total), int(initial), unit, desc
         self.stream = stream if stream is not None else sys.stderr
-        self.enabled = bool(enabled)
+        self.enabled, self.log = bool(enabled), log
         self.every_frac, self.every_s = float(every_frac), float(every_s)
         self.postfix: dict = {}
         self._tqdm = None
         self._closed = False
+        self._t0 = self._last_t = time.monotonic()
+        self._n0 = self._last_n = self.n
         if not self.enabled:
             return
         if bar is None:
@@ -39,23 +43,18 @@ class Progress:
 
             self._tqdm = tqdm(total=self.total, initial=min(self.n, self.total), unit=unit, desc=desc,
                               dynamic_ncols=True, file=self.stream)
-        self._t0 = self._last_t = time.monotonic()
-        self._n0 = self._last_n = self.n
 
     def update_to(self, n: int, **postfix) -> None:
         """The work done is now ``n`` units; ``postfix`` (success=..., sps=...) is shown beside it."""
         n = min(int(n), self.total)
         self.postfix = postfix
-        if not self.enabled:
-            self.n = n
-            return
         if self._tqdm is not None:
             self._tqdm.update(n - self._tqdm.n)
             if postfix:
                 self._tqdm.set_postfix(**postfix)
-            self.n = n
-            return
         self.n = n
+        if not self._plain and self.log is None:
+            return
         now = time.monotonic()
         step = max(1, int(self.total * self.every_frac))
         if n // step > self._last_n // step or now - self._last_t >= self.every_s:
@@ -68,24 +67,32 @@ class Progress:
         eta = (self.total - self.n) / rate if rate > 0 else None
         extra = "".join(f", {k} {v}" for k, v in self.postfix.items())
         eta_s = f", eta {_dur(eta)}" if eta is not None and self.n < self.total else ""
-        print(f"{self.desc}: {self.n}/{self.total} {self.unit}s ({pct:.0f}%){extra}, "
-              f"elapsed {_dur(elapsed)}{eta_s}", file=self.stream, flush=True)
+        line = (f"{self.desc}: {self.n}/{self.total} {self.unit}s ({pct:.0f}%){extra}, "
+                f"elapsed {_dur(elapsed)}{eta_s}")
+        if self._plain:
+            print(line, file=self.stream, flush=True)
+        if self.log is not None:
+            self.log(line)
         self._last_t, self._last_n = now, self.n
 
+    @property
+    def _plain(self) -> bool:
+        return self.enabled and self._tqdm is None
+
     def close(self) -> None:
-        if self._closed or not self.enabled:
+        if self._closed:
             return
         self._closed = True
         if self._tqdm is not None:
             self._tqdm.close()
-        elif self.n != self._last_n:
+        if (self._plain or self.log is not None) and self.n != self._last_n:
             self._line(time.monotonic())
 
 
 def track(iterable: Iterable, total: int, desc: str = "", unit: str = "item", enabled: bool = True,
-          initial: int = 0) -> Iterator:
+          initial: int = 0, log=None) -> Iterator:
     """Iterate with a :class:`Progress` counting one unit per item."""
-    p = Progress(total, initial=initial, unit=unit, desc=desc, enabled=enabled)
+    p = Progress(total, initial=initial, unit=unit, desc=desc, enabled=enabled, log=log)
     n = initial
     try:
         for item in iterable:

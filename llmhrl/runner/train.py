@@ -26,6 +26,7 @@ from llmhrl.runner.entry import CONF_DIR  # noqa: F401  (re-exported: tests and 
 from llmhrl.runner.evaluate import evaluate, evaluate_fixed
 from llmhrl.runner.loggers import make_logger
 from llmhrl.runner.progress import Progress
+from llmhrl.runner.runlog import RunLog
 
 
 # the checkout's version when this process loaded llmhrl's code: what eval.json records (a run
@@ -50,22 +51,37 @@ def train(cfg: DictConfig, out: Path) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     with (out / ".lock").open("w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
-        return _train(cfg, out)
+        log = RunLog(out)
+        try:
+            result = _train(cfg, out, log)
+        except BaseException as e:
+            first = str(e).splitlines()[0] if str(e) else ""
+            log.error(f"stopped by {type(e).__name__}{': ' + first if first else ''}; the same command "
+                      f"resumes from the last checkpoint")
+            raise
+        finally:
+            log.close()
+        return result
 
 
-def _train(cfg: DictConfig, out: Path) -> dict:
+def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
     if (out / "eval.json").exists() and not cfg.train.force:
-        return json.loads((out / "eval.json").read_text())
+        done = json.loads((out / "eval.json").read_text())
+        log.info(f"{_name(cfg)}: finished before (eval success {done.get('success_rate', float('nan')):.2f}, "
+                 f"eval.json in {out}); skipped (train.force=true retrains it)")
+        return done
     cfg.train.torch_threads = build.threads(cfg.train.torch_threads, cfg.learner)  # recorded as a number
     (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     build.set_threads(cfg.train.torch_threads)
     torch.manual_seed(cfg.seed)
     if not cfg.method.get("learns", True):
-        return run_fixed(cfg, out)
+        log.info(f"{_name(cfg)}: {cfg.method.name} does not learn; evaluating it ({out})")
+        return _ended(log, run_fixed(cfg, out), deployed_prior=cfg.method.use_prior)
     if cfg.learner.name == "qlearning":  # tabular, budgeted in episodes
         from llmhrl.runner.tabular import train_tabular
 
-        return train_tabular(cfg, out)
+        log.info(f"{_name(cfg)}: tabular Q-learning, {cfg.train.episodes} episodes ({out})")
+        return _ended(log, train_tabular(cfg, out))
 
     async_actors = cfg.learner.name == "impala"  # actors build their own envs and prior
     envs = [build.option_env(cfg) for _ in range(1 if async_actors else cfg.learner.num_envs)]
@@ -88,10 +104,16 @@ def _train(cfg: DictConfig, out: Path) -> dict:
         if provider is not None and state.get("prior") is not None:
             provider.load_state(state["prior"])
     trim_metrics(metrics_path, iteration)  # 0 when the run starts afresh
+    log.info(f"{_name(cfg)}: prior {_prior_name(provider)}, {cfg.learner.name}, "
+             f"{OmegaConf.select(cfg, 'skills.name', default='planner')} skills, {budget} primitive "
+             f"steps, {cfg.train.torch_threads} torch thread(s), code {LOADED_VERSION}; run directory {out}")
+    log.info(f"resumed from its checkpoint at iteration {iteration}, {collector.env_steps} steps"
+             if iteration else "started afresh")
 
     logger = make_logger(cfg, out)
     bar = Progress(budget, initial=min(collector.env_steps, budget), unit="step",
-                   enabled=cfg.train.progress, desc=f"{cfg.task.name}/{cfg.method.name}/s{cfg.seed}")
+                   enabled=cfg.train.progress, desc=f"{cfg.task.name}/{cfg.method.name}/s{cfg.seed}",
+                   log=log.progress)
     t_start = time.perf_counter()
     try:
         _loop(cfg, collector, learner, provider, prior_fn, gen, budget, logger, bar, metrics_path,
@@ -112,6 +134,36 @@ def _train(cfg: DictConfig, out: Path) -> dict:
     write_eval(out, cfg, result, provider, collector.env_steps, t_start)
     logger.log({f"eval/{k}": v for k, v in result.items() if isinstance(v, (int, float))})
     logger.finish()
+    if provider is not None:
+        log.info(f"prior during training: {_prior_counts(_prior_metrics(collector, provider), provider.is_language_model)}")
+    return _ended(log, result)
+
+
+def _name(cfg: DictConfig) -> str:
+    return f"{cfg.task.name}/{cfg.method.name}/seed{cfg.seed}"
+
+
+def _prior_name(provider) -> str:
+    if provider is None:
+        return "none"
+    return provider.name + (" (a language model)" if provider.is_language_model else " (not a language model)")
+
+
+_COUNTS = (("prior_live_calls", "{}"), ("prior_cache_hits", "disk-cache answers"),
+           ("prior_shipped_hits", "shipped answers"), ("prior_memo_hits", "memory hits"),
+           ("prior_queries", "decisions asked"))
+
+
+def _prior_counts(metrics: dict, is_language_model: bool) -> str:
+    calls = "model calls" if is_language_model else "answers computed"
+    return ", ".join(f"{metrics[k]} {what.format(calls)}" for k, what in _COUNTS if metrics.get(k) is not None)
+
+
+def _ended(log: RunLog, result: dict, deployed_prior: bool = False) -> dict:
+    how = ("with its prior" if deployed_prior else "lambda 0, no prior")
+    log.info(f"evaluation: success {result['success_rate']:.2f} over {result.get('episodes', '?')} "
+             f"episodes ({how}); trained {result.get('train_env_steps', 0)} primitive steps; "
+             f"{result.get('train_wall_s', 0.0):.0f} s in all")
     return result
 
 
