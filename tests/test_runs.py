@@ -17,8 +17,12 @@ def _metrics(d):
     return [{k: v for k, v in r.items() if k not in VOLATILE} for r in rows]
 
 
+def _eval_raw(d):
+    return json.loads((d / "eval.json").read_text())
+
+
 def _eval(d):
-    e = json.loads((d / "eval.json").read_text())
+    e = _eval_raw(d)
     e.pop("train_wall_s")
     return e
 
@@ -73,12 +77,20 @@ def test_interrupted_run_resumes_to_the_same_result(tiny_cfg, tmp_path, monkeypa
     table = CliRunner().invoke(app, ["summary", str(tmp_path / "cut")]).output
     assert "not evaluated (" in table and "of 3,000 steps)" in table and "None" not in table
     undo()
+    # the wall time adds up over the run's starts: the checkpoint carries what came before
+    ckpt = tmp_path / "cut" / "checkpoint.pt"
+    state = torch.load(ckpt, weights_only=False)
+    assert 0 < state["wall_s"] < 600
+    state["wall_s"] = 1000.0
+    torch.save(state, ckpt)
     train(cfg, tmp_path / "cut")
+    assert 1000 < _eval_raw(tmp_path / "cut")["train_wall_s"] < 1600
     # the run's own log says what happened in its directory, in order (not under Hydra here: the
     # run opens train.log itself)
     log = (tmp_path / "cut" / "train.log").read_text()
     marks = ["started afresh", "stopped by KeyboardInterrupt",  # in the 6th iteration; checkpoints
-             "resumed from its checkpoint at iteration 4", "evaluation: success"]  # every 2
+             "resumed from its checkpoint at iteration 4", "1000 s of training before",
+             "evaluation: success"]  # every 2
     at = [log.find(m) for m in marks]
     assert -1 not in at and at == sorted(at), log
     assert "prior simulated(error_rate=0.1) (not a language model)" in log

@@ -92,7 +92,7 @@ def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
     collector = build.collector(cfg, learner, None if async_actors else envs)
     gen = torch.Generator().manual_seed(cfg.seed)
     budget = int(cfg.train.env_steps)
-    iteration, hl_steps, episodes = 0, 0, 0
+    iteration, hl_steps, episodes, wall_before = 0, 0, 0, 0.0
 
     ckpt_path = out / "checkpoint.pt"
     metrics_path = out / "metrics.jsonl"
@@ -101,23 +101,27 @@ def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
     if ckpt_path.exists():
         collector, state = restore(ckpt_path, learner, gen)
         iteration, hl_steps, episodes = state["iteration"], state["hl_steps"], state["episodes"]
+        wall_before = state.get("wall_s")  # None: a checkpoint of older code, which did not count it
         if provider is not None and state.get("prior") is not None:
             provider.load_state(state["prior"])
     trim_metrics(metrics_path, iteration)  # 0 when the run starts afresh
     log.info(f"{_name(cfg)}: prior {_prior_name(provider)}, {cfg.learner.name}, "
              f"{OmegaConf.select(cfg, 'skills.name', default='planner')} skills, {budget} primitive "
              f"steps, {cfg.train.torch_threads} torch thread(s), code {LOADED_VERSION}; run directory {out}")
-    log.info(f"resumed from its checkpoint at iteration {iteration}, {collector.env_steps} steps"
+    log.info(f"resumed from its checkpoint at iteration {iteration}, {collector.env_steps} steps, "
+             + (f"{wall_before:.0f} s of training before" if wall_before is not None else
+                "its earlier wall time not recorded (older code): train_wall_s counts from here")
              if iteration else "started afresh")
 
     logger = make_logger(cfg, out)
     bar = Progress(budget, initial=min(collector.env_steps, budget), unit="step",
                    enabled=cfg.train.progress, desc=f"{cfg.task.name}/{cfg.method.name}/s{cfg.seed}",
                    log=log.progress)
-    t_start = time.perf_counter()
+    # the run's wall time adds up over its starts (what each spent up to its last checkpoint)
+    t_start = time.perf_counter() - (wall_before or 0.0)
     try:
         _loop(cfg, collector, learner, provider, prior_fn, gen, budget, logger, bar, metrics_path,
-              ckpt_path, [iteration, hl_steps, episodes])
+              ckpt_path, [iteration, hl_steps, episodes], t_start)
     except PriorUnavailable as e:
         bar.close()
         last = torch.load(ckpt_path, weights_only=False)["iteration"] if ckpt_path.exists() else None
@@ -198,7 +202,7 @@ def write_eval(out: Path, cfg: DictConfig, result: dict, provider, env_steps: in
 
 
 def _loop(cfg, collector, learner, provider, prior_fn, gen, budget, logger, bar, metrics_path,
-          ckpt_path, counters) -> None:
+          ckpt_path, counters, t_start) -> None:
     """Collect, update, log and checkpoint until the budget of primitive steps is spent."""
     iteration, hl_steps, episodes = counters
     prior_name = provider.name if provider else None
@@ -245,7 +249,8 @@ def _loop(cfg, collector, learner, provider, prior_fn, gen, budget, logger, bar,
         due = (iteration % cfg.train.checkpoint_every == 0
                and time.perf_counter() - last_ckpt >= interval_s)
         if due or collector.env_steps >= budget:
-            save_checkpoint(ckpt_path, learner, collector, gen, iteration, hl_steps, episodes, provider)
+            save_checkpoint(ckpt_path, learner, collector, gen, iteration, hl_steps, episodes, provider,
+                            wall_s=time.perf_counter() - t_start)
             last_ckpt = time.perf_counter()
 
 
@@ -256,7 +261,8 @@ def _prior_metrics(collector, provider) -> dict:
     return own() if own is not None else provider.stats.as_metrics()
 
 
-def save_checkpoint(path, learner, collector, gen, iteration, hl_steps, episodes, provider):
+def save_checkpoint(path, learner, collector, gen, iteration, hl_steps, episodes, provider,
+                    wall_s: float | None = None):
     learner_ref, collector.learner = collector.learner, None
     try:
         blob = pickle.dumps(collector)
@@ -267,6 +273,7 @@ def save_checkpoint(path, learner, collector, gen, iteration, hl_steps, episodes
         "torch_rng": torch.get_rng_state(), "iteration": iteration, "hl_steps": hl_steps,
         "episodes": episodes,
         "prior": provider.state() if provider else None,
+        "wall_s": wall_s,
     }
     save_atomic(state, path)
 
