@@ -93,14 +93,23 @@ def groups() -> None:
 
 @app.command()
 def summary(
-    root: Path = typer.Argument(..., help="a run directory, or a sweep directory holding runs"),
+    roots: list[Path] = typer.Argument(..., help="run directories, or sweep directories holding runs"),
 ) -> None:
     """Table of runs: prior, eval success, primitive steps to 90% training success, wall time."""
     from llmhrl.analysis.summary import find_runs, summarize
 
+    runs = []
+    for root in roots:
+        if not root.is_dir():
+            raise typer.BadParameter(f"{root} is not a directory (a run directory or a sweep's)")
+        found = find_runs(root)
+        if not found:
+            raise typer.BadParameter(f"no runs under {root}: a run directory holds metrics.jsonl or "
+                                     f"eval.json (single runs: runs/<task>/<method>/<prior>/seed<seed>)")
+        runs += found
     typer.echo("| task | method | prior | seed | eval success | steps to 90% | train steps | wall s |")
     typer.echo("|---|---|---|---|---|---|---|---|")
-    for run in find_runs(root):
+    for run in runs:
         r = summarize(run)
         wall = f"{r['wall_s']:.0f}" if r["wall_s"] else "-"
         ev = r["eval_success"]
