@@ -78,7 +78,7 @@ def test_interrupted_run_resumes_to_the_same_result(tiny_cfg, tmp_path, monkeypa
     assert "not evaluated (" in table and "of 3,000 steps)" in table and "None" not in table
     for bad, says in ((tmp_path / "nowhere", "is not a directory"), (tmp_path / "empty", "no runs under")):
         (tmp_path / "empty").mkdir(exist_ok=True)
-        r = CliRunner().invoke(app, ["summary", str(tmp_path / "cut"), str(bad)])
+        r = CliRunner().invoke(app, ["summary", str(tmp_path / "cut"), str(bad)], env={"COLUMNS": "400"})
         assert r.exit_code != 0 and says in r.output, r.output
     undo()
     # the wall time adds up over the run's starts: the checkpoint carries what came before
