@@ -30,7 +30,31 @@ def _groups_help() -> str:
     return "Config groups (override with group=option):\n\n" + "\n\n".join(lines)
 
 
-app = typer.Typer(
+def _user_error(e: BaseException) -> bool:
+    """An error in what the user asked for (a config that does not compose, a missing directory,
+    an unreachable prior), not in llmhrl: its message is the whole report."""
+    from_hydra = type(e).__module__.split(".")[0] in ("hydra", "omegaconf")
+    ours = type(e).__name__ in ("ConfigError", "PriorUnavailable", "CacheError")
+    return from_hydra or ours or isinstance(e, (FileNotFoundError, NotADirectoryError))
+
+
+class _App(typer.Typer):
+    """The Typer app; a user's error ends with its message and exit status 2 instead of a
+    traceback (``LLMHRL_TRACEBACK=1`` shows the traceback)."""
+
+    def __call__(self, *args, **kwargs):
+        import os
+
+        try:
+            return super().__call__(*args, **kwargs)
+        except Exception as e:
+            if not _user_error(e) or os.environ.get("LLMHRL_TRACEBACK"):
+                raise
+            typer.echo(f"Error: {e}", err=True)
+            raise SystemExit(2) from None
+
+
+app = _App(
     help="LLM-augmented hierarchical agents: train, evaluate and inspect LLMxHRL runs.\n\n"
     + _groups_help(),
     no_args_is_help=True,

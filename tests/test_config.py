@@ -31,6 +31,15 @@ def test_unknown_option_fails_listing_choices():
     assert "unlock_reach" in r.stderr  # Hydra lists the available options
 
 
+def test_a_users_error_in_the_other_commands_is_its_message_not_a_traceback():
+    for args, says in ((("prior", "inspect", "task=unlock_rech"), "Could not find 'task/unlock_rech'"),
+                       (("plot", "/nonexistent/sweep"), "no finished runs (eval.json) under /nonexistent"),
+                       (("skills", "eval", "env=crafterr"), "Could not find 'env/crafterr'")):
+        r = run_cli(*args)
+        assert r.returncode == 2 and r.stderr.startswith("Error: ") and says in r.stderr, r.stderr
+        assert "Traceback" not in r.stderr and "\u2500" not in r.stderr  # no Rich box either
+
+
 def test_semantic_checks_name_the_fix():
     with pytest.raises(build.ConfigError, match="prior=minilm"):
         build.check(make_cfg("method=llmxhrl", "prior=none"))
