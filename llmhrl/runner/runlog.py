@@ -16,9 +16,11 @@ FORMAT = "[%(asctime)s][%(name)s][%(levelname)s] - %(message)s"  # Hydra's job l
 
 
 class RunLog:
-    """``info(msg)``: a line on the console and in the file; ``progress(msg)``: the file only."""
+    """``info(msg)``: a line on the console and in the file, after the run's ``name``;
+    ``progress(msg)``: the file only."""
 
-    def __init__(self, out: Path):
+    def __init__(self, out: Path, name: str = ""):
+        self.prefix = f"{name}: " if name else ""
         path = (Path(out) / "train.log").resolve()
         self.log = logging.getLogger("llmhrl.run")
         self.log.setLevel(logging.INFO)
@@ -41,10 +43,10 @@ class RunLog:
         self._progress.handlers = list(files)
 
     def info(self, msg: str) -> None:
-        self.log.info(msg)
+        self.log.info(self.prefix + msg)
 
     def error(self, msg: str) -> None:
-        self.log.error(msg)
+        self.log.error(self.prefix + msg)
 
     def progress(self, msg: str) -> None:
         self._progress.info(msg)

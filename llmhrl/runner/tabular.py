@@ -22,7 +22,7 @@ from llmhrl.runner import build
 from llmhrl.runner.evaluate import run_episodes
 from llmhrl.runner.loggers import make_logger
 from llmhrl.runner.progress import track
-from llmhrl.runner.train import save_atomic, trim_metrics, write_eval
+from llmhrl.runner.train import run_name, save_atomic, trim_metrics, write_eval
 
 
 def make_learner(cfg: DictConfig, n_actions: int) -> TabularQ:
@@ -35,7 +35,8 @@ def greedy_policy(learner: TabularQ, seed: int):
     return lambda obs, env: learner.greedy(obs, rng)
 
 
-def train_tabular(cfg: DictConfig, out: Path) -> dict:
+def train_tabular(cfg: DictConfig, out: Path, progress_log=None) -> dict:
+    """``progress_log``: where the progress lines go besides the console (the run's train.log)."""
     env = build.option_env(cfg)
     skills = tuple(env.library.descriptions)
     learner = make_learner(cfg, env.n_actions)
@@ -58,7 +59,7 @@ def train_tabular(cfg: DictConfig, out: Path) -> dict:
     logger = make_logger(cfg, out)
     t0 = time.perf_counter()
     for ep in track(range(start, episodes), initial=start, total=episodes, unit="episode",
-                    enabled=cfg.train.progress, desc=f"{cfg.task.name}/{cfg.method.name}/s{cfg.seed}"):
+                    enabled=cfg.train.progress, desc=run_name(cfg), log=progress_log):
         lam = lambda_at(ep / episodes, **cfg.method.lambda_schedule) if provider else 0.0
         obs, _ = env.reset(seed=cfg.seed * 10_000 + ep)
         total, done, steps0 = 0.0, False, env.env_steps

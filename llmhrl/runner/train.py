@@ -51,7 +51,7 @@ def train(cfg: DictConfig, out: Path) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     with (out / ".lock").open("w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
-        log = RunLog(out)
+        log = RunLog(out, run_name(cfg))
         try:
             result = _train(cfg, out, log)
         except BaseException as e:
@@ -67,7 +67,7 @@ def train(cfg: DictConfig, out: Path) -> dict:
 def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
     if (out / "eval.json").exists() and not cfg.train.force:
         done = json.loads((out / "eval.json").read_text())
-        log.info(f"{_name(cfg)}: finished before (eval success {done.get('success_rate', float('nan')):.2f}, "
+        log.info(f"finished before (eval success {done.get('success_rate', float('nan')):.2f}, "
                  f"eval.json in {out}); skipped (train.force=true retrains it)")
         return done
     cfg.train.torch_threads = build.threads(cfg.train.torch_threads, cfg.learner)  # recorded as a number
@@ -75,13 +75,13 @@ def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
     build.set_threads(cfg.train.torch_threads)
     torch.manual_seed(cfg.seed)
     if not cfg.method.get("learns", True):
-        log.info(f"{_name(cfg)}: {cfg.method.name} does not learn; evaluating it ({out})")
+        log.info(f"{cfg.method.name} does not learn; evaluating it ({out})")
         return _ended(log, run_fixed(cfg, out), deployed_prior=cfg.method.use_prior)
     if cfg.learner.name == "qlearning":  # tabular, budgeted in episodes
         from llmhrl.runner.tabular import train_tabular
 
-        log.info(f"{_name(cfg)}: tabular Q-learning, {cfg.train.episodes} episodes ({out})")
-        return _ended(log, train_tabular(cfg, out))
+        log.info(f"tabular Q-learning, {cfg.train.episodes} episodes ({out})")
+        return _ended(log, train_tabular(cfg, out, log.progress))
 
     async_actors = cfg.learner.name == "impala"  # actors build their own envs and prior
     envs = [build.option_env(cfg) for _ in range(1 if async_actors else cfg.learner.num_envs)]
@@ -105,7 +105,7 @@ def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
         if provider is not None and state.get("prior") is not None:
             provider.load_state(state["prior"])
     trim_metrics(metrics_path, iteration)  # 0 when the run starts afresh
-    log.info(f"{_name(cfg)}: prior {_prior_name(provider)}, {cfg.learner.name}, "
+    log.info(f"prior {_prior_name(provider)}, {cfg.learner.name}, "
              f"{OmegaConf.select(cfg, 'skills.name', default='planner')} skills, {budget} primitive "
              f"steps, {cfg.train.torch_threads} torch thread(s), code {LOADED_VERSION}; run directory {out}")
     log.info(f"resumed from its checkpoint at iteration {iteration}, {collector.env_steps} steps, "
@@ -115,7 +115,7 @@ def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
 
     logger = make_logger(cfg, out)
     bar = Progress(budget, initial=min(collector.env_steps, budget), unit="step",
-                   enabled=cfg.train.progress, desc=f"{cfg.task.name}/{cfg.method.name}/s{cfg.seed}",
+                   enabled=cfg.train.progress, desc=run_name(cfg),
                    log=log.progress)
     # the run's wall time adds up over its starts (what each spent up to its last checkpoint)
     t_start = time.perf_counter() - (wall_before or 0.0)
@@ -143,8 +143,10 @@ def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
     return _ended(log, result)
 
 
-def _name(cfg: DictConfig) -> str:
-    return f"{cfg.task.name}/{cfg.method.name}/seed{cfg.seed}"
+def run_name(cfg: DictConfig) -> str:
+    """How the console and the log name a run: task/method[/prior]/s<seed>."""
+    prior = f"/{cfg.prior.name}" if cfg.method.use_prior else ""
+    return f"{cfg.task.name}/{cfg.method.name}{prior}/s{cfg.seed}"
 
 
 def _prior_name(provider) -> str:
