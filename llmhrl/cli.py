@@ -297,8 +297,10 @@ def _accuracy_fn(out: Path, episodes: int):
 
 @app.command()
 def plot(
-    sweep_dir: Path = typer.Argument(..., help="a sweep directory (or any directory holding runs)"),
+    sweep_dirs: list[Path] = typer.Argument(..., help="a sweep directory (or any directory holding "
+                                            "runs); several are drawn together"),
     out: Path = typer.Option(None, help="output directory (default: figures/<sweep dir name>)"),
+    task: list[str] = typer.Option(None, help="only this task's runs (repeatable)"),
     accuracy: bool = typer.Option(True, help="measure each task's prior with `prior inspect` for the titles"),
     episodes: int = typer.Option(20, help="oracle episodes for the prior's measured accuracy"),
 ) -> None:
@@ -307,8 +309,10 @@ def plot(
     the sweep holds several priors, also success against each prior's measured top-1 accuracy."""
     from llmhrl.analysis.figures import make_figures
 
-    out = out or Path("figures") / sweep_dir.name
-    for p in make_figures(sweep_dir, out, _accuracy_fn(out, episodes) if accuracy else None):
+    if out is None and len(sweep_dirs) > 1:
+        raise typer.BadParameter("several sweep directories go into one figure set: name it with --out")
+    out = out or Path("figures") / sweep_dirs[0].name
+    for p in make_figures(sweep_dirs, out, _accuracy_fn(out, episodes) if accuracy else None, task or None):
         typer.echo(str(p))
 
 
@@ -320,6 +324,9 @@ def results(
     accuracy: bool = typer.Option(True, help="measure each prior with `prior inspect` (titles, and "
                                              "success against top-1 where a sweep holds several priors)"),
     episodes: int = typer.Option(20, help="oracle episodes for the prior's measured accuracy"),
+    page: str = typer.Option(None, help="one page of this name over all the directories' runs "
+                                        "(default: a page per directory)"),
+    task: list[str] = typer.Option(None, help="only this task's runs (repeatable)"),
 ) -> None:
     """Results pages for the docs, generated from runs: per sweep a markdown page with the
     figures and tables of `llmhrl plot` and every run's eval.json numbers, naming the command
@@ -327,10 +334,17 @@ def results(
     from llmhrl.analysis.results import results_page
 
     out.mkdir(parents=True, exist_ok=True)
+    if page:
+        tasks = "".join(f" --task {t}" for t in task or [])
+        command = f"llmhrl results {' '.join(map(str, sweep_dirs))} --page {page}{tasks} --out {out}"
+        typer.echo(str(results_page(sweep_dirs, out, command=command, made_by=made_by, name=page,
+                                    tasks=task or None,
+                                    accuracy_fn=_accuracy_fn(out / page, episodes) if accuracy else None)))
+        return
     for d in sweep_dirs:
         fn = _accuracy_fn(out / d.name, episodes) if accuracy else None
         typer.echo(str(results_page(d, out, command=f"llmhrl results {d} --out {out}", made_by=made_by,
-                                    accuracy_fn=fn)))
+                                    accuracy_fn=fn, tasks=task or None)))
 
 
 @app.command()

@@ -10,6 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 import yaml
 
 from tests.conftest import TINY, run_cli
@@ -79,6 +80,22 @@ def test_results_page_numbers_are_the_runs_eval_json(tmp_path):
         assert ev["code_version"]  # every run records the code that trained it
     assert list((tmp_path / "docs" / "sweep").rglob("*.png"))  # the figure beside the page
     assert "](sweep/" in text  # and the page shows it
+
+    # one page over several directories (here a copy of one run as seed 7), and a task filter
+    import shutil
+
+    other = tmp_path / "other" / "vanilla_seed7"
+    shutil.copytree(next(sweep.glob("*vanilla*seed1")), other)
+    ev = json.loads((other / "eval.json").read_text())
+    (other / "eval.json").write_text(json.dumps({**ev, "seed": 7}))
+    both = results_page([sweep, tmp_path / "other"], tmp_path / "docs", command="c", name="both").read_text()
+    assert "from 5 runs in" in both and "`other/vanilla_seed7`" in both
+    with pytest.raises(FileNotFoundError, match="no finished runs"):
+        results_page([sweep, tmp_path / "other"], tmp_path / "docs", command="c", name="x", tasks=["battle"])
+    # the same run in two directories: which one counts is for the user to say
+    shutil.copytree(next(sweep.glob("*vanilla*seed1")), tmp_path / "other" / "again")
+    with pytest.raises(ValueError, match="two runs of unlock_reach vanilla"):
+        results_page([sweep, tmp_path / "other"], tmp_path / "docs", command="c", name="both")
 
 
 def test_getting_started_lists_every_config_group_option():

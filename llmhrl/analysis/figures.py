@@ -44,10 +44,15 @@ def _color(m: str) -> str:
     return COLORS.get(base_method(m), "tab:gray")
 
 
-def load_runs(root: Path) -> list[dict]:
-    """Every finished run under ``root``: config, eval and (for learners) metrics."""
-    runs = []
-    for d in find_runs(root):
+def load_runs(roots, tasks=None) -> list[dict]:
+    """Every finished run under ``roots`` (a directory or several): config, eval and (for
+    learners) metrics; only those of ``tasks`` where it is given. Two runs of the same task,
+    method, prior and seed in different directories are an error: which one counts is the
+    user's to say (name fewer directories)."""
+    roots = [Path(roots)] if isinstance(roots, (str, Path)) else [Path(r) for r in roots]
+    dirs = sorted({d.resolve(): d for root in roots for d in find_runs(root)}.values())
+    runs, seen = [], {}
+    for d in dirs:
         if not (d / "eval.json").exists():
             continue  # still training
         ev = json.loads((d / "eval.json").read_text())
@@ -57,12 +62,24 @@ def load_runs(root: Path) -> list[dict]:
             rows = [json.loads(x) for x in (d / "metrics.jsonl").read_text().splitlines() if x.strip()]
         learned_skills = ((cfg.get("skills") or {}).get("name") or "planner") == "learned"
         method = ev["method"] + (SKILLS_SUFFIX if learned_skills else "")
-        runs.append({"dir": d, "task": ev["task"], "method": method, "seed": ev["seed"],
-                     "prior": ev.get("train_prior") or ev.get("prior"), "eval": ev, "rows": rows,
-                     "error_rate": (cfg.get("prior") or {}).get("error_rate"),
-                     "budget": (cfg.get("train") or {}).get("env_steps"),
-                     "episodes": ev.get("train_episodes")})
+        if tasks and ev["task"] not in tasks:
+            continue
+        run = {"dir": d, "task": ev["task"], "method": method, "seed": ev["seed"],
+               "prior": ev.get("train_prior") or ev.get("prior"), "eval": ev, "rows": rows,
+               "error_rate": (cfg.get("prior") or {}).get("error_rate"),
+               "budget": (cfg.get("train") or {}).get("env_steps"),
+               "episodes": ev.get("train_episodes")}
+        key = (run["task"], method, str(run["prior"]), run["error_rate"], run["seed"], run["budget"])
+        if key in seen and len(roots) > 1:
+            raise ValueError(f"two runs of {key[0]} {method} prior {key[2]} seed {key[4]}: {seen[key]} and "
+                             f"{d}; name only the directories whose runs should count")
+        seen[key] = d
+        runs.append(run)
     return runs
+
+
+def _names(roots) -> str:
+    return str(roots) if isinstance(roots, (str, Path)) else ", ".join(str(r) for r in roots)
 
 
 def iqm(x: np.ndarray) -> float:
@@ -386,12 +403,14 @@ def prior_accuracy_plot(runs: list[dict], out: Path, accuracy_fn) -> list[Path]:
     return [*paths, out / "prior_accuracy.md"]
 
 
-def make_figures(root: Path, out: Path, accuracy_fn=None) -> list[Path]:
-    """All figures and tables of a sweep directory into ``out``. ``accuracy_fn(task, runs)``
-    returns the prior's measured accuracy (or None) for the titles and tables."""
-    runs = load_runs(Path(root))
+def make_figures(root, out: Path, accuracy_fn=None, tasks=None) -> list[Path]:
+    """All figures and tables of a sweep directory (or of several together) into ``out``;
+    ``tasks``: only those. ``accuracy_fn(task, runs)`` returns the prior's measured accuracy (or
+    None) for the titles and tables."""
+    runs = load_runs(root, tasks)
     if not runs:
-        raise FileNotFoundError(f"no finished runs (eval.json) under {root}")
+        raise FileNotFoundError(f"no finished runs (eval.json) under {_names(root)}"
+                                + (f" of task {', '.join(tasks)}" if tasks else ""))
     out.mkdir(parents=True, exist_ok=True)
     with_prior = [r for r in runs if base_method(r["method"]) in PRIOR_METHODS]
     if with_prior and all(r["error_rate"] is not None for r in with_prior) and \
