@@ -167,9 +167,12 @@ def _prior_counts(metrics: dict, is_language_model: bool) -> str:
 
 def _ended(log: RunLog, result: dict, deployed_prior: bool = False) -> dict:
     how = ("with its prior" if deployed_prior else "lambda 0, no prior")
+    trained, unit = result.get("train_env_steps"), "primitive steps"
+    if result.get("train_episodes"):  # tabular runs are budgeted in episodes
+        trained, unit = result["train_episodes"], "episodes"
     log.info(f"evaluation: success {result['success_rate']:.2f} over {result.get('episodes', '?')} "
-             f"episodes ({how}); trained {result.get('train_env_steps', 0)} primitive steps; "
-             f"{result.get('train_wall_s', 0.0):.0f} s in all")
+             f"episodes ({how}); " + (f"trained {trained} {unit}; " if trained else "")
+             + f"{result.get('train_wall_s', 0.0):.0f} s in all")
     return result
 
 
