@@ -36,7 +36,8 @@ hydra:
     dir: runs/${task.name}/${method.name}/${prior.name}/seed${seed}
   sweep:
     dir: multirun/${now:%Y-%m-%d_%H-%M-%S}
-    subdir: ${hydra.job.num}_${task.name}_${method.name}_${prior.name}_seed${seed}
+    # a method that builds no prior is named "none", the simulated prior with its error rate
+    subdir: ${hydra.job.num}_${task.name}_${method.name}_${prior_tag:${prior.name},${oc.select:prior.error_rate,null},${method.use_prior}}_seed${seed}
   job:
     chdir: false
     name: train          # the job log is <run dir>/train.log
