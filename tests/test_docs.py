@@ -57,6 +57,7 @@ def test_readme_is_short_and_its_links_exist():
 
 
 def test_results_page_numbers_are_the_runs_eval_json(tmp_path):
+    from llmhrl.analysis.figures import DuplicateRuns
     from llmhrl.analysis.results import results_page
 
     sweep = tmp_path / "sweep"
@@ -94,7 +95,7 @@ def test_results_page_numbers_are_the_runs_eval_json(tmp_path):
         results_page([sweep, tmp_path / "other"], tmp_path / "docs", command="c", name="x", tasks=["battle"])
     # the same run in two directories: which one counts is for the user to say
     shutil.copytree(next(sweep.glob("*vanilla*seed1")), tmp_path / "other" / "again")
-    with pytest.raises(ValueError, match="two runs of unlock_reach vanilla"):
+    with pytest.raises(DuplicateRuns, match="two runs of unlock_reach vanilla"):
         results_page([sweep, tmp_path / "other"], tmp_path / "docs", command="c", name="both")
 
 

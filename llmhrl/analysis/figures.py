@@ -44,6 +44,10 @@ def _color(m: str) -> str:
     return COLORS.get(base_method(m), "tab:gray")
 
 
+class DuplicateRuns(ValueError):
+    """Two directories hold a run of the same task, method, prior, seed and budget."""
+
+
 def load_runs(roots, tasks=None) -> list[dict]:
     """Every finished run under ``roots`` (a directory or several): config, eval and (for
     learners) metrics; only those of ``tasks`` where it is given. Two runs of the same task,
@@ -71,7 +75,7 @@ def load_runs(roots, tasks=None) -> list[dict]:
                "episodes": ev.get("train_episodes")}
         key = (run["task"], method, str(run["prior"]), run["error_rate"], run["seed"], run["budget"])
         if key in seen and len(roots) > 1:
-            raise ValueError(f"two runs of {key[0]} {method} prior {key[2]} seed {key[4]}: {seen[key]} and "
+            raise DuplicateRuns(f"two runs of {key[0]} {method} prior {key[2]} seed {key[4]}: {seen[key]} and "
                              f"{d}; name only the directories whose runs should count")
         seen[key] = d
         runs.append(run)
