@@ -33,9 +33,10 @@ def _groups_help() -> str:
 def _user_error(e: BaseException) -> bool:
     """An error in what the user asked for (a config that does not compose, a missing directory,
     an unreachable prior), not in llmhrl: its message is the whole report."""
+    from llmhrl.errors import UserError
+
     from_hydra = type(e).__module__.split(".")[0] in ("hydra", "omegaconf")
-    ours = type(e).__name__ in ("ConfigError", "PriorUnavailable", "CacheError", "DuplicateRuns")
-    return from_hydra or ours or isinstance(e, (FileNotFoundError, NotADirectoryError))
+    return from_hydra or isinstance(e, (UserError, FileNotFoundError, NotADirectoryError))
 
 
 class _App(typer.Typer):

@@ -97,6 +97,10 @@ def test_results_page_numbers_are_the_runs_eval_json(tmp_path):
     shutil.copytree(next(sweep.glob("*vanilla*seed1")), tmp_path / "other" / "again")
     with pytest.raises(DuplicateRuns, match="two runs of unlock_reach vanilla"):
         results_page([sweep, tmp_path / "other"], tmp_path / "docs", command="c", name="both")
+    # and on the command line it is the message (a UserError), not a traceback
+    r = run_cli("results", str(sweep), str(tmp_path / "other"), "--page", "both", "--no-accuracy",
+                "--out", str(tmp_path / "docs"))
+    assert r.returncode == 2 and r.stderr.startswith("Error: two runs of unlock_reach vanilla"), r.stderr
 
 
 def test_getting_started_lists_every_config_group_option():

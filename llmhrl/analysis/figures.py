@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from llmhrl.analysis.summary import find_runs, run_config, steps_to_success
+from llmhrl.errors import UserError
 
 SKILLS_SUFFIX = "+learned skills"  # a run with skills=learned is its own line, next to the planner one
 LEARNED_ORDER = ("llmxhrl", "shaped", "vanilla", *(m + SKILLS_SUFFIX for m in ("llmxhrl", "shaped", "vanilla")))
@@ -44,7 +45,7 @@ def _color(m: str) -> str:
     return COLORS.get(base_method(m), "tab:gray")
 
 
-class DuplicateRuns(ValueError):
+class DuplicateRuns(UserError, ValueError):
     """Two directories hold a run of the same task, method, prior, seed and budget."""
 
 

@@ -23,6 +23,8 @@ from pathlib import Path
 
 import diskcache
 
+from llmhrl.errors import UserError
+
 ENV_VAR = "LLMHRL_CACHE_DIR"
 
 
@@ -43,7 +45,7 @@ def request_key(identity: dict, prompt: str) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
-class CacheError(RuntimeError):
+class CacheError(UserError, RuntimeError):
     """The cache directory cannot be used; the message says how to recover."""
 
 

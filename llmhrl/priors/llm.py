@@ -31,6 +31,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
+from llmhrl.errors import UserError
 from llmhrl.priors.answers import parse_batched, parse_yes_no, soft_yes
 from llmhrl.priors.base import PriorProvider, PriorQuery
 from llmhrl.priors.cache import ResponseCache, request_key
@@ -40,7 +41,7 @@ from llmhrl.priors.prompts import TEMPLATE_VERSION, PromptSet
 log = logging.getLogger("llmhrl.prior")
 
 
-class PriorUnavailable(RuntimeError):
+class PriorUnavailable(UserError, RuntimeError):
     """The prior could not answer (retries exhausted, bad key, unknown prompt in a replay)."""
 
 

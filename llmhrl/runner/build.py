@@ -11,12 +11,13 @@ from omegaconf import DictConfig, OmegaConf
 
 from llmhrl.devices import resolve_device
 from llmhrl.envs import TASKS, make_task
+from llmhrl.errors import UserError
 from llmhrl.learners.ppo import PPOConfig, PPOLearner
 from llmhrl.priors.base import PriorProvider, PriorQuery, p_cs
 from llmhrl.skills.option_env import OptionEnv
 
 
-class ConfigError(ValueError):
+class ConfigError(UserError, ValueError):
     """A config that cannot run; the message names the problem and the fix."""
 
 

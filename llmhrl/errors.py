@@ -1,0 +1,7 @@
+"""The one base class of errors in what a user asked for, kept free of heavy imports so that the
+command line can recognise them without importing torch or the priors."""
+
+
+class UserError(Exception):
+    """A config that cannot run, a prior that cannot answer, an unusable cache, runs that clash:
+    the message names the problem and the fix, and is the whole report (no traceback)."""
