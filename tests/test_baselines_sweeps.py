@@ -86,7 +86,7 @@ def test_finished_sweep_is_skipped_when_rerun(tmp_path):
     logs = {p.parent.name: p.read_text() for p in tmp_path.rglob("train.log")}
     assert len(logs) == 2
     vanilla = next(v for k, v in logs.items() if "vanilla" in k)
-    for mark in ("unlock_reach/vanilla/s0: prior none", "started afresh", "[llmhrl.run.progress]",
+    for mark in ("unlock_reach/vanilla/none/s0: prior none", "started afresh", "[llmhrl.run.progress]",
                  "200/200 steps (100%)", "evaluation: success", "finished before", "skipped"):
         assert mark in vanilla, (mark, vanilla)
     oracle = next(v for k, v in logs.items() if "oracle" in k)

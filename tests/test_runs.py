@@ -98,6 +98,7 @@ def test_interrupted_run_resumes_to_the_same_result(tiny_cfg, tmp_path, monkeypa
     at = [log.find(m) for m in marks]
     assert -1 not in at and at == sorted(at), log
     assert "prior simulated(error_rate=0.1) (not a language model)" in log
+    assert "unlock_reach/llmxhrl/simulated0.1/s0: started afresh" in log  # named as its sweep directory
     assert log.count("steps (") >= 2  # progress lines, though train.progress is off here
     done = summarize(tmp_path / "cut")
     assert done["finished"] and done["budget"] == 3000 and done["task"] == cfg.task.name

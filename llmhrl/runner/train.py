@@ -144,9 +144,10 @@ def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
 
 
 def run_name(cfg: DictConfig) -> str:
-    """How the console and the log name a run: task/method[/prior]/s<seed>."""
-    prior = f"/{cfg.prior.name}" if cfg.method.use_prior else ""
-    return f"{cfg.task.name}/{cfg.method.name}{prior}/s{cfg.seed}"
+    """How the console and the log name a run: task/method/prior/s<seed>, the prior as the sweep
+    directories name it (``none``, ``simulated0.1``)."""
+    prior = resolvers.prior_tag(cfg.prior.name, OmegaConf.select(cfg, "prior.error_rate"), cfg.method.use_prior)
+    return f"{cfg.task.name}/{cfg.method.name}/{prior}/s{cfg.seed}"
 
 
 def _prior_name(provider) -> str:
