@@ -53,11 +53,15 @@ def load_runs(roots, tasks=None) -> list[dict]:
     """Every finished run under ``roots`` (a directory or several): config, eval and (for
     learners) metrics; only those of ``tasks`` where it is given. Two runs of the same task,
     method, prior and seed in different directories are an error: which one counts is the
-    user's to say (name fewer directories)."""
-    roots = [Path(roots)] if isinstance(roots, (str, Path)) else [Path(r) for r in roots]
-    dirs = sorted({d.resolve(): d for root in roots for d in find_runs(root)}.values())
+    user's to say (name fewer directories). Each run's ``name`` is its path under its root,
+    after the root's own name where there are several."""
+    roots = as_dirs(roots)
+    found = {}  # a run reached from two of the roots is read once
+    for root in roots:
+        for d in find_runs(root):
+            found.setdefault(d.resolve(), (d, root))
     runs, seen = [], {}
-    for d in dirs:
+    for d, root in sorted(found.values()):
         if not (d / "eval.json").exists():
             continue  # still training
         ev = json.loads((d / "eval.json").read_text())
@@ -69,7 +73,9 @@ def load_runs(roots, tasks=None) -> list[dict]:
         method = ev["method"] + (SKILLS_SUFFIX if learned_skills else "")
         if tasks and ev["task"] not in tasks:
             continue
-        run = {"dir": d, "task": ev["task"], "method": method, "seed": ev["seed"],
+        rel = d.relative_to(root).as_posix() if d != root else d.name
+        run = {"dir": d, "name": rel if len(roots) == 1 else f"{root.name}/{rel}",
+               "task": ev["task"], "method": method, "seed": ev["seed"],
                "prior": ev.get("train_prior") or ev.get("prior"), "eval": ev, "rows": rows,
                "error_rate": (cfg.get("prior") or {}).get("error_rate"),
                "budget": (cfg.get("train") or {}).get("env_steps"),
@@ -83,8 +89,9 @@ def load_runs(roots, tasks=None) -> list[dict]:
     return runs
 
 
-def _names(roots) -> str:
-    return str(roots) if isinstance(roots, (str, Path)) else ", ".join(str(r) for r in roots)
+def as_dirs(roots) -> list[Path]:
+    """A directory, or several, as a list of paths."""
+    return [Path(roots)] if isinstance(roots, (str, Path)) else [Path(r) for r in roots]
 
 
 def iqm(x: np.ndarray) -> float:
@@ -408,13 +415,13 @@ def prior_accuracy_plot(runs: list[dict], out: Path, accuracy_fn) -> list[Path]:
     return [*paths, out / "prior_accuracy.md"]
 
 
-def make_figures(root, out: Path, accuracy_fn=None, tasks=None) -> list[Path]:
+def make_figures(root, out: Path, accuracy_fn=None, tasks=None, runs=None) -> list[Path]:
     """All figures and tables of a sweep directory (or of several together) into ``out``;
-    ``tasks``: only those. ``accuracy_fn(task, runs)`` returns the prior's measured accuracy (or
-    None) for the titles and tables."""
-    runs = load_runs(root, tasks)
+    ``tasks``: only those; ``runs``: already loaded by :func:`load_runs`. ``accuracy_fn(task,
+    runs)`` returns the prior's measured accuracy (or None) for the titles and tables."""
+    runs = load_runs(root, tasks) if runs is None else runs
     if not runs:
-        raise FileNotFoundError(f"no finished runs (eval.json) under {_names(root)}"
+        raise FileNotFoundError(f"no finished runs (eval.json) under {', '.join(map(str, as_dirs(root)))}"
                                 + (f" of task {', '.join(tasks)}" if tasks else ""))
     out.mkdir(parents=True, exist_ok=True)
     with_prior = [r for r in runs if base_method(r["method"]) in PRIOR_METHODS]

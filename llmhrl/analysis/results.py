@@ -11,15 +11,14 @@ from __future__ import annotations
 import datetime
 from pathlib import Path
 
-from llmhrl.analysis.figures import load_runs, make_figures
+from llmhrl.analysis.figures import as_dirs, load_runs, make_figures
 from llmhrl.analysis.summary import steps_to_success
 from llmhrl.provenance import code_version
 
 
 def run_rows(runs: list[dict]) -> list[dict]:
     """One row per run: what it was and its final evaluation, as its eval.json says; the run is
-    named by its directory (and the sweep directory's name where runs come from several)."""
-    roots = {r["dir"].parent for r in runs}
+    named by its directory (see :func:`load_runs`)."""
     rows = []
     for r in sorted(runs, key=lambda r: (r["task"], r["method"], str(r["prior"]), r["seed"])):
         ev = r["eval"]
@@ -29,7 +28,7 @@ def run_rows(runs: list[dict]) -> list[dict]:
                      "train_env_steps": ev.get("train_env_steps"),
                      "steps_to_90": steps_to_success(r["rows"], 0.9) if r["rows"] else None,
                      "train_wall_s": ev.get("train_wall_s"), "code_version": ev.get("code_version"),
-                     "run": r["dir"].name if len(roots) < 2 else f"{r['dir'].parent.name}/{r['dir'].name}"})
+                     "run": r["name"]})
     return rows
 
 
@@ -38,17 +37,15 @@ def results_page(sweep, out: Path, command: str, made_by: str | None = None, acc
     """Write ``out/<name>.md`` and its figures under ``out/<name>/``: the runs of one sweep
     directory (``name``: its own by default), or of several together (then ``name`` is needed),
     only those of ``tasks`` where given."""
-    sweeps = [Path(sweep)] if isinstance(sweep, (str, Path)) else [Path(d) for d in sweep]
+    sweeps = as_dirs(sweep)
     if name is None:
         if len(sweeps) > 1:
             raise ValueError("a page over several directories needs its name (--page NAME)")
         name = sweeps[0].name
     out = Path(out)
     runs = load_runs(sweeps, tasks)
-    if not runs:
-        raise FileNotFoundError(f"no finished runs (eval.json) under {', '.join(map(str, sweeps))}")
     img = out / name
-    written = make_figures(sweeps, img, accuracy_fn, tasks)
+    written = make_figures(sweeps, img, accuracy_fn, tasks, runs=runs)  # raises if there are none
     trained_by = sorted({str(r["eval"].get("code_version")) for r in runs})
     where = ", ".join(f"`{d}`" for d in sweeps) + (f" (task {', '.join(tasks)})" if tasks else "")
     lines = [f"# Results: `{name}`", "",
