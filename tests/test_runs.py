@@ -92,9 +92,10 @@ def test_interrupted_run_resumes_to_the_same_result(tiny_cfg, tmp_path, monkeypa
     # the run's own log says what happened in its directory, in order (not under Hydra here: the
     # run opens train.log itself)
     log = (tmp_path / "cut" / "train.log").read_text()
-    marks = ["started afresh", "stopped by KeyboardInterrupt",  # in the 6th iteration; checkpoints
+    marks = ["started afresh", "stopped by KeyboardInterrupt; the same command resumes from its last checkpoint",
+             # in the 6th iteration; checkpoints every 2
              "resumed from its checkpoint at iteration 4", "1000 s of training before",
-             "evaluation: success"]  # every 2
+             "evaluation: success"]
     at = [log.find(m) for m in marks]
     assert -1 not in at and at == sorted(at), log
     assert "prior simulated(error_rate=0.1) (not a language model)" in log

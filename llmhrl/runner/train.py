@@ -56,8 +56,9 @@ def train(cfg: DictConfig, out: Path) -> dict:
             result = _train(cfg, out, log)
         except BaseException as e:
             first = str(e).splitlines()[0] if str(e) else ""
-            log.error(f"stopped by {type(e).__name__}{': ' + first if first else ''}; the same command "
-                      f"resumes from the last checkpoint")
+            then = ("the same command resumes from its last checkpoint" if (out / "checkpoint.pt").exists()
+                    else "no checkpoint yet: the same command starts it again")
+            log.error(f"stopped by {type(e).__name__}{': ' + first if first else ''}; {then}")
             raise
         finally:
             log.close()
@@ -156,14 +157,11 @@ def _prior_name(provider) -> str:
     return provider.name + (" (a language model)" if provider.is_language_model else " (not a language model)")
 
 
-_COUNTS = (("prior_live_calls", "{}"), ("prior_cache_hits", "disk-cache answers"),
-           ("prior_shipped_hits", "shipped answers"), ("prior_memo_hits", "memory hits"),
-           ("prior_queries", "decisions asked"))
-
-
 def _prior_counts(metrics: dict, is_language_model: bool) -> str:
-    calls = "model calls" if is_language_model else "answers computed"
-    return ", ".join(f"{metrics[k]} {what.format(calls)}" for k, what in _COUNTS if metrics.get(k) is not None)
+    counts = (("prior_live_calls", "model calls" if is_language_model else "answers computed"),
+              ("prior_cache_hits", "disk-cache answers"), ("prior_shipped_hits", "shipped answers"),
+              ("prior_memo_hits", "memory hits"), ("prior_queries", "decisions asked"))
+    return ", ".join(f"{metrics[k]} {what}" for k, what in counts if metrics.get(k) is not None)
 
 
 def _ended(log: RunLog, result: dict, deployed_prior: bool = False) -> dict:
