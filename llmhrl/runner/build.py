@@ -365,6 +365,35 @@ def threads(setting, learner_cfg=None) -> int:
     return n
 
 
+def crowded(threads: int, cores: int | None = None, load: float | None = None,
+            machine: int | None = None) -> str | None:
+    """A warning when this run's torch threads would share their cores with other work, else None.
+
+    Idle torch (OpenMP) threads spin while they wait for each other; on a machine whose cores
+    other processes already use, a run of several threads then runs several times slower than
+    one of one thread (measured: UnlockReach, 30k steps, 2 cores, two other jobs running: 98 s
+    with 2 threads, 26 s with 1; idle: 15 s and 18 s). ``load`` is the one-minute load average, of
+    the whole machine: where this process may use only some of its cores (``cores`` < ``machine``:
+    Slurm, a container's CPU set) it does not say who uses those, and nothing is said."""
+    if threads <= 1:
+        return None
+    if cores is None:
+        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    if (machine or os.cpu_count() or cores) > cores:
+        return None
+    if load is None:
+        try:
+            load = os.getloadavg()[0]
+        except (OSError, AttributeError):  # no load average on this platform
+            return None
+    if load + threads <= cores + 0.5:
+        return None
+    return (f"{threads} torch threads on {cores} cores whose load average is already {load:.1f}: "
+            f"waiting threads spin and can slow this run several times over; "
+            f"train.torch_threads={max(1, int(cores - load + 0.5))} avoids that (another thread "
+            f"count sums floats in another order, so metrics differ in the last bits)")
+
+
 def _auto_threads() -> int:
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     try:

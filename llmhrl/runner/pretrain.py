@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import copy
 import json
+import logging
 import shutil
 import time
 from dataclasses import fields
@@ -125,7 +126,11 @@ def pretrain(cfg: DictConfig, name: str, out: Path, progress: bool = True) -> di
     out.mkdir(parents=True, exist_ok=True)
     p = settings(cfg)
     seed = int(cfg.seed)
-    build.set_threads(build.threads(cfg.train.torch_threads))
+    threads = build.threads(cfg.train.torch_threads)
+    build.set_threads(threads)
+    warning = build.crowded(threads)
+    if warning:
+        logging.getLogger("llmhrl.skills").warning(f"skills pretrain {name}: {warning}")
     torch.manual_seed(seed)
     envs = [sub_env(cfg, name) for _ in range(int(p.learner.num_envs))]
     learner = _learner(cfg, envs[0].n_actions, _spec(cfg, envs[0]))

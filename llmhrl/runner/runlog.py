@@ -45,6 +45,9 @@ class RunLog:
     def info(self, msg: str) -> None:
         self.log.info(self.prefix + msg)
 
+    def warning(self, msg: str) -> None:
+        self.log.warning(self.prefix + msg)
+
     def error(self, msg: str) -> None:
         self.log.error(self.prefix + msg)
 

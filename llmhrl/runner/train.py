@@ -113,6 +113,9 @@ def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
              + (f"{wall_before:.0f} s of training before" if wall_before is not None else
                 "its earlier wall time not recorded (older code): train_wall_s counts from here")
              if iteration else "started afresh")
+    warning = build.crowded(int(cfg.train.torch_threads))
+    if warning:
+        log.warning(warning)
 
     logger = make_logger(cfg, out)
     bar = Progress(budget, initial=min(collector.env_steps, budget), unit="step",
