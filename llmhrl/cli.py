@@ -138,6 +138,7 @@ def summary(
         r = summarize(run)
         wall = f"{r['wall_s']:.0f}" if r["wall_s"] else "-"
         ev = r["eval_success"]
+        ev = f"{ev:.2f}" if isinstance(ev, (int, float)) else ev  # 1.00 beside 0.94, not 1.0
         if not r["finished"]:  # training, or stopped before its evaluation (it resumes)
             ev = f"not evaluated ({r['train_env_steps']:,} of {r['budget']:,} steps)" if r["budget"] \
                 else "not evaluated"

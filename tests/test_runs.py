@@ -89,6 +89,8 @@ def test_interrupted_run_resumes_to_the_same_result(tiny_cfg, tmp_path, monkeypa
     torch.save(state, ckpt)
     train(cfg, tmp_path / "cut")
     assert 1000 < _eval_raw(tmp_path / "cut")["train_wall_s"] < 1600
+    done = CliRunner().invoke(app, ["summary", str(tmp_path / "cut")]).output.splitlines()[-1]
+    assert done.split(" | ")[4] == f"{_eval_raw(tmp_path / 'cut')['success_rate']:.2f}", done
     # the run's own log says what happened in its directory, in order (not under Hydra here: the
     # run opens train.log itself)
     log = (tmp_path / "cut" / "train.log").read_text()
