@@ -31,6 +31,17 @@ def test_every_method_runs_end_to_end(method, tiny_cfg, tmp_path):
     assert (tmp_path / "metrics.jsonl").exists() == learns
 
 
+def test_evaluation_names_the_skills_the_agent_chose():
+    from llmhrl.runner.evaluate import oracle_policy, run_episodes
+
+    env = build.option_env(make_cfg(*TINY))
+    result = run_episodes(env, oracle_policy, 1, seed=0)
+    n = int(result["mean_decisions"])  # the oracle runs each sub-task of the plan once
+    assert n >= 3 and len(result["skills_chosen"]) == min(n, 5)
+    assert set(result["skills_chosen"].values()) == {round(1 / n, 3)}
+    assert env.unwrapped.goal_obj is not None
+
+
 @pytest.mark.parametrize("task", ["unlock_reach", "key_corridor_v0", "key_corridor_v1"])
 def test_oracle_solves_every_task_and_shaping_pays_each_subtask_once(task):
     cfg = make_cfg(f"task={task}", "method=shaped", "learner.gamma=1.0")  # undiscounted sums

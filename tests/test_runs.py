@@ -42,6 +42,11 @@ def test_run_directory_and_eval_without_prior(tiny_cfg, tmp_path):
         assert k in result
     assert result["prior_queries"] == 0 and result["lambda"] == 0.0 and result["prior"] is None
     assert result["train_prior_is_language_model"] is False
+    # what the agent chose in evaluation: its most chosen skills by name, shares of its decisions
+    shares = result["skills_chosen"]
+    skills = build.option_env(cfg).library.descriptions
+    assert 0 < len(shares) <= 5 and set(shares) <= set(skills)
+    assert list(shares.values()) == sorted(shares.values(), reverse=True) and 0 < sum(shares.values()) <= 1.0001
 
 
 def test_same_seed_same_metrics(tiny_cfg, tmp_path):

@@ -7,6 +7,7 @@ The fixed baselines are evaluated the same way: ``oracle`` asks the task's state
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Callable
 
 import numpy as np
@@ -15,23 +16,26 @@ import torch
 from llmhrl.runner import build
 
 EVAL_SEED_BASE = 1_000_000  # evaluation layouts never overlap training layouts
+SKILLS_LISTED = 5  # eval.json's skills_chosen: the agent's most chosen skills
 
 Policy = Callable[[dict, object], int]  # (observation, option env) -> skill index
 
 
 def run_episodes(env, policy: Policy, episodes: int, seed: int = 0) -> dict:
     """One episode after another on ``env`` (the fixed baselines: oracle, saycan)."""
-    records = []
+    records, chosen = [], Counter()
     steps0 = env.env_steps
     for ep in range(episodes):
         obs, _ = env.reset(seed=episode_seed(seed, ep))
         total, done = 0.0, False
         while not done:
-            obs, r, term, trunc, info = env.step(policy(obs, env))
+            a = policy(obs, env)
+            chosen[a] += 1
+            obs, r, term, trunc, info = env.step(a)
             total += r
             done = term or trunc
         records.append(_record(env, info, total))
-    return _summarize(records, type(env.unwrapped), env.env_steps - steps0)
+    return _summarize(records, type(env.unwrapped), env.env_steps - steps0, chosen, env.library.descriptions)
 
 
 def episode_seed(seed: int, ep: int) -> int:
@@ -44,14 +48,19 @@ def _record(env, info: dict, total: float) -> tuple:
     return info["success"], total, env.decisions, summary
 
 
-def _summarize(records: list[tuple], task_cls, env_steps: int) -> dict:
+def _summarize(records: list[tuple], task_cls, env_steps: int, chosen: Counter, names) -> dict:
     successes, returns, decisions, summaries = zip(*records)
+    total = sum(chosen.values()) or 1
     result = {
         "success_rate": float(np.mean(successes)),
         "mean_return": float(np.mean(returns)),
         "mean_decisions": float(np.mean(decisions)),
         "episodes": len(records),
         "env_steps": int(env_steps),
+        # what the agent does: the skills it chose most, as shares of its decisions (a seed that
+        # fails often repeats one skill)
+        "skills_chosen": {names[a]: round(n / total, 3) for a, n in
+                          sorted(chosen.items(), key=lambda kv: (-kv[1], kv[0]))[:SKILLS_LISTED]},
     }
     if summaries[0] is not None:  # the environment's own benchmark metrics (Crafter's achievement score)
         result.update(task_cls.summarize(list(summaries)))
@@ -68,6 +77,7 @@ def evaluate(envs, learner, episodes: int, greedy: bool = True, seed: int = 0) -
     n_actions = envs[0].n_actions
     steps0 = sum(e.env_steps for e in envs)
     records: list[tuple | None] = [None] * episodes
+    chosen: Counter = Counter()
     running: dict[int, list] = {}  # env index -> [episode, observation, return, generator]
     next_ep = 0
 
@@ -91,6 +101,7 @@ def evaluate(envs, learner, episodes: int, greedy: bool = True, seed: int = 0) -
             actions = [int(torch.multinomial(probs[j], 1, generator=running[i][3])[0])
                        for j, i in enumerate(idx)]
         for i, a in zip(idx, actions):
+            chosen[a] += 1
             obs, r, term, trunc, info = envs[i].step(a)
             state = running[i]
             state[1] = obs
@@ -100,7 +111,8 @@ def evaluate(envs, learner, episodes: int, greedy: bool = True, seed: int = 0) -
                 del running[i]
                 if next_ep < episodes:
                     start(i)
-    result = _summarize(records, type(envs[0].unwrapped), sum(e.env_steps for e in envs) - steps0)
+    result = _summarize(records, type(envs[0].unwrapped), sum(e.env_steps for e in envs) - steps0,
+                        chosen, envs[0].library.descriptions)
     result.update({"greedy": greedy, "lambda": 0.0, "prior_queries": 0, "prior": None})
     return result
 
