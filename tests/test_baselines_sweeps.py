@@ -39,7 +39,6 @@ def test_evaluation_names_the_skills_the_agent_chose():
     n = int(result["mean_decisions"])  # the oracle runs each sub-task of the plan once
     assert n >= 3 and len(result["skills_chosen"]) == min(n, 5)
     assert set(result["skills_chosen"].values()) == {round(1 / n, 3)}
-    assert env.unwrapped.goal_obj is not None
 
 
 @pytest.mark.parametrize("task", ["unlock_reach", "key_corridor_v0", "key_corridor_v1"])

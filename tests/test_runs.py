@@ -46,7 +46,8 @@ def test_run_directory_and_eval_without_prior(tiny_cfg, tmp_path):
     shares = result["skills_chosen"]
     skills = build.option_env(cfg).library.descriptions
     assert 0 < len(shares) <= 5 and set(shares) <= set(skills)
-    assert list(shares.values()) == sorted(shares.values(), reverse=True) and 0 < sum(shares.values()) <= 1.0001
+    assert list(shares.values()) == sorted(shares.values(), reverse=True)
+    assert 0 < sum(shares.values()) <= 1.0001
 
 
 def test_same_seed_same_metrics(tiny_cfg, tmp_path):
