@@ -225,6 +225,8 @@ def test_eval_json_names_the_code_the_process_loaded(tiny_cfg, tmp_path, monkeyp
 def test_crowded_cores_are_named_before_a_run_of_several_threads():
     assert build.crowded(1, cores=2, load=5.0, machine=2) is None  # one thread spins on nobody
     assert build.crowded(2, cores=2, load=0.1, machine=2) is None  # an idle machine
+    assert build.crowded(2, cores=2, load=0.6, machine=2) is None  # the average after other work
+    assert build.crowded(2, cores=2, load=1.0, machine=2) is not None  # one other busy process
     assert build.crowded(4, cores=16, load=3.0, machine=16) is None  # room beside the others
     msg = build.crowded(2, cores=2, load=2.0, machine=2)
     assert "2 torch threads on 2 cores" in msg and "train.torch_threads=1" in msg

@@ -386,7 +386,9 @@ def crowded(threads: int, cores: int | None = None, load: float | None = None,
             load = os.getloadavg()[0]
         except (OSError, AttributeError):  # no load average on this platform
             return None
-    if load + threads <= cores + 0.5:
+    # others' work of about a core or more (a one-minute average still falling after other work
+    # ended reads a few tenths)
+    if load + threads <= cores + 0.8:
         return None
     return (f"{threads} torch threads on {cores} cores whose load average is already {load:.1f}: "
             f"waiting threads spin and can slow this run several times over; "
