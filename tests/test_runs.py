@@ -1,6 +1,7 @@
 """Runs end to end: run directory contents, determinism, exact resume, CLI train/eval/multirun."""
 
 import json
+import time
 import pytest
 import torch
 
@@ -223,25 +224,36 @@ def test_eval_json_names_the_code_the_process_loaded(tiny_cfg, tmp_path, monkeyp
 
 
 def test_crowded_cores_are_named_before_a_run_of_several_threads():
-    assert build.crowded(1, cores=2, load=5.0, machine=2) is None  # one thread spins on nobody
-    assert build.crowded(2, cores=2, load=0.1, machine=2) is None  # an idle machine
-    assert build.crowded(2, cores=2, load=0.6, machine=2) is None  # the average after other work
-    assert build.crowded(2, cores=2, load=1.0, machine=2) is not None  # one other busy process
-    assert build.crowded(4, cores=16, load=3.0, machine=16) is None  # room beside the others
-    msg = build.crowded(2, cores=2, load=2.0, machine=2)
+    # what others use now, measured; a busy loop in a child process is about one core
+    import subprocess
+    import sys
+
+    idle = build.busy_cores(0.3)
+    spin = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+    try:
+        time.sleep(0.3)
+        assert build.busy_cores(0.5) > idle + 0.5
+    finally:
+        spin.kill()
+    assert build.crowded(1, cores=2, busy=5.0, machine=2) is None  # one thread spins on nobody
+    assert build.crowded(2, cores=2, busy=0.1, machine=2) is None  # an idle machine
+    assert build.crowded(2, cores=2, busy=0.6, machine=2) is None  # less than a core of others' work
+    assert build.crowded(2, cores=2, busy=1.0, machine=2) is not None  # one other busy process
+    assert build.crowded(4, cores=16, busy=3.0, machine=16) is None  # room beside the others
+    msg = build.crowded(2, cores=2, busy=2.0, machine=2)
     assert "2 torch threads on 2 cores" in msg and "train.torch_threads=1" in msg
-    assert "train.torch_threads=4" in build.crowded(8, cores=8, load=4.0, machine=8)
+    assert "train.torch_threads=4" in build.crowded(8, cores=8, busy=4.0, machine=8)
     # a Slurm job's 8 cores of a busy 64-core node: the node's load says nothing about them
-    assert build.crowded(8, cores=8, load=60.0, machine=64) is None
+    assert build.crowded(8, cores=8, busy=60.0, machine=64) is None
 
 
 def test_a_crowded_run_says_so_in_its_log(tiny_cfg, tmp_path, monkeypatch):
     monkeypatch.setattr(build, "set_threads", lambda n: None)  # keep this test worker's threads
     monkeypatch.setattr(build.os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
     monkeypatch.setattr(build.os, "cpu_count", lambda: 2)
-    for load, name in ((2.0, "busy"), (0.0, "idle")):
-        monkeypatch.setattr(build.os, "getloadavg", lambda load=load: (load, load, load))
+    for used, name in ((2.0, "busy"), (0.0, "idle")):
+        monkeypatch.setattr(build, "busy_cores", lambda used=used: used)  # what others use now
         train(tiny_cfg("train.torch_threads=2", "prior=simulated"), tmp_path / name)
-    assert "WARNING" in (tmp_path / "busy" / "train.log").read_text()
-    assert "torch threads on 2 cores" in (tmp_path / "busy" / "train.log").read_text()
+    busy = (tmp_path / "busy" / "train.log").read_text()
+    assert "WARNING" in busy and "2 torch threads on 2 cores of which other processes keep 2.0 busy" in busy
     assert "WARNING" not in (tmp_path / "idle" / "train.log").read_text()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import time
 from dataclasses import fields
 from pathlib import Path
 
@@ -365,39 +366,61 @@ def threads(setting, learner_cfg=None) -> int:
     return n
 
 
-def crowded(threads: int, cores: int | None = None, load: float | None = None,
+def _cores() -> int:
+    """The cores this process may use (its CPU affinity, which Slurm sets to the job's allocation)."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
+def busy_cores(interval: float = 0.2) -> float | None:
+    """How many cores other processes keep busy now: the machine's CPU time over ``interval``
+    seconds (``/proc/stat``), less this process's own; the one-minute load average where there is
+    no ``/proc/stat`` (it lags: just after other work ended it still reads it); None if neither."""
+    def times():
+        with open("/proc/stat") as f:
+            v = [int(x) for x in f.readline().split()[1:9]]
+        return sum(v), v[3] + v[4]  # all, idle + iowait
+
+    try:
+        (t0, i0), own0 = times(), time.process_time()
+        time.sleep(interval)
+        (t1, i1), own1 = times(), time.process_time()
+    except (OSError, ValueError, IndexError):
+        try:
+            return os.getloadavg()[0]
+        except (OSError, AttributeError):
+            return None
+    if t1 <= t0:
+        return 0.0
+    busy = (t1 - t0 - (i1 - i0)) / (t1 - t0) * (os.cpu_count() or 1)
+    return max(0.0, busy - (own1 - own0) / interval)
+
+
+def crowded(threads: int, cores: int | None = None, busy: float | None = None,
             machine: int | None = None) -> str | None:
     """A warning when this run's torch threads would share their cores with other work, else None.
 
     Idle torch (OpenMP) threads spin while they wait for each other; on a machine whose cores
     other processes already use, a run of several threads then runs several times slower than
     one of one thread (measured: UnlockReach, 30k steps, 2 cores, two other jobs running: 98 s
-    with 2 threads, 26 s with 1; idle: 15 s and 18 s). ``load`` is the one-minute load average, of
-    the whole machine: where this process may use only some of its cores (``cores`` < ``machine``:
-    Slurm, a container's CPU set) it does not say who uses those, and nothing is said."""
+    with 2 threads, 26 s with 1; idle: 15 s and 18 s). ``busy``: the cores others use
+    (:func:`busy_cores`), counted over the whole machine, so where this process may use only some
+    of its cores (``cores`` < ``machine``: Slurm, a container's CPU set) nothing is said."""
     if threads <= 1:
         return None
-    if cores is None:
-        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    cores = cores or _cores()
     if (machine or os.cpu_count() or cores) > cores:
         return None
-    if load is None:
-        try:
-            load = os.getloadavg()[0]
-        except (OSError, AttributeError):  # no load average on this platform
-            return None
-    # others' work of about a core or more (a one-minute average still falling after other work
-    # ended reads a few tenths)
-    if load + threads <= cores + 0.8:
+    busy = busy_cores() if busy is None else busy
+    if busy is None or busy + threads <= cores + 0.8:  # less than about a core of others' work
         return None
-    return (f"{threads} torch threads on {cores} cores whose load average is already {load:.1f}: "
+    return (f"{threads} torch threads on {cores} cores of which other processes keep {busy:.1f} busy: "
             f"waiting threads spin and can slow this run several times over; "
-            f"train.torch_threads={max(1, int(cores - load + 0.5))} avoids that (another thread "
+            f"train.torch_threads={max(1, int(cores - busy + 0.5))} avoids that (another thread "
             f"count sums floats in another order, so metrics differ in the last bits)")
 
 
 def _auto_threads() -> int:
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    cores = _cores()
     try:
         from hydra.core.hydra_config import HydraConfig
         from hydra.types import RunMode
