@@ -21,8 +21,8 @@ import torch
 from llmhrl.priors.smollm import Scorer, load, shipped_model
 
 
-def linear_floor(model, tokens: int, dtype, reps: int = 3) -> float:
-    """Seconds for one pass of the model's linear layers over ``tokens`` rows."""
+def linear_floor(model, tokens: int, dtype, reps: int = 3) -> tuple[float, int]:
+    """(seconds, FLOPs) of one pass of the model's linear layers over ``tokens`` rows."""
     cfg = model.config
     h, inter, layers = cfg.hidden_size, cfg.intermediate_size, cfg.num_hidden_layers
     kv = cfg.num_key_value_heads * (h // cfg.num_attention_heads)
