@@ -83,10 +83,16 @@ reproduce-figures:
 	  $(BIN)/llmhrl plot multirun/$$exp --out figures/$$exp $(PLOT_ARGS) || exit 1; \
 	done
 
-# retrain the shipped skill weights (llmhrl/skills/weights/<env>) from scratch
+# retrain the shipped skill weights (llmhrl/skills/weights/<env>) from scratch, one torch thread
+# per type and JOBS types side by side (a type waits for the one its trunk starts from);
+# make pretrain-skills ENVS=crafter: one env only
+ENVS ?= minigrid crafter
+JOBS ?= 2
 pretrain-skills:
-	$(BIN)/llmhrl skills pretrain env=minigrid train.force=true --ship $(SHIP)/minigrid $(ARGS)
-	$(BIN)/llmhrl skills pretrain env=crafter train.force=true --ship $(SHIP)/crafter $(ARGS)
+	for env in $(ENVS); do \
+	  $(BIN)/llmhrl skills pretrain env=$$env train.force=true train.torch_threads=1 \
+	    skills.pretrain.jobs=$(JOBS) --ship $(SHIP)/$$env $(ARGS) || exit 1; \
+	done
 
 prior-quality:
 	$(BIN)/llmhrl train -m experiment=prior_quality $(ARGS)

@@ -570,3 +570,35 @@ def test_crafter_subtask_env_searches_the_target_once_per_step_with_fresh_answer
             if term or trunc:
                 break
     assert checked >= 40
+
+
+def test_parallel_pretraining_gives_the_weights_of_one_job(tmp_path):
+    """``skills.pretrain.jobs=2`` trains the types that start from goto's trunk side by side, after
+    goto, and each comes out bit for bit as in a single sequential job."""
+    from llmhrl.runner.pretrain import pretrain_all
+
+    common = [o for o in PRETRAIN_TINY if not o.startswith("skills.pretrain.init_from")]
+    common += ["skills.pretrain.types=[goto,pick,open_door]", "skills.pretrain.init_from=goto",
+               "train.torch_threads=1"]
+    metas = {}
+    for jobs in (1, 2):
+        cfg = make_cfg(*common, f"skills.pretrain.jobs={jobs}", f"skills.pretrain.out={tmp_path / str(jobs)}")
+        metas[jobs] = pretrain_all(cfg, progress=False)
+    assert list(metas[2]) == ["goto", "pick", "open_door"]
+    for t in metas[1]:
+        a, b = (np.load(tmp_path / str(j) / t / f"{t}.npz") for j in (1, 2))
+        assert sorted(a.files) == sorted(b.files)
+        assert all(np.array_equal(a[k], b[k]) for k in a.files), t
+        assert metas[1][t]["learned_success"] == metas[2][t]["learned_success"]
+    # pick started from goto's trunk, not from scratch: its first-iteration weights differ from a cold start
+    cold = make_cfg(*PRETRAIN_TINY, "train.torch_threads=1", f"skills.pretrain.out={tmp_path / 'cold'}")
+    pretrain(cold, "pick", tmp_path / "cold" / "pick", progress=False)
+    assert not np.array_equal(np.load(tmp_path / "1" / "pick" / "pick.npz")["trunk.w"],
+                              np.load(tmp_path / "cold" / "pick" / "pick.npz")["trunk.w"])
+
+
+def test_pretraining_jobs_must_be_positive():
+    from llmhrl.runner.pretrain import pretrain_all
+
+    with pytest.raises(build.ConfigError, match="skills.pretrain.jobs"):
+        pretrain_all(make_cfg(*PRETRAIN_TINY, "skills.pretrain.jobs=0"))

@@ -113,9 +113,62 @@ def export(learner: PPOLearner) -> dict[str, np.ndarray]:
 
 
 def pretrain_all(cfg: DictConfig, progress: bool = True) -> dict[str, dict]:
+    """Pretrain every listed type. With ``skills.pretrain.jobs`` > 1, types whose ``init_from``
+    source has finished train side by side in worker processes, each seeded as it would be alone
+    and with ``train.torch_threads=auto`` resolved to ``cores // jobs``: the same weights as one
+    job at that thread count."""
     types = check(cfg)
     out = Path(settings(cfg).out)
-    return {t: pretrain(cfg, t, out / t, progress) for t in types}
+    jobs = int(settings(cfg).get("jobs", 1))
+    if jobs < 1:
+        raise build.ConfigError(f"skills.pretrain.jobs must be >= 1, got {jobs}")
+    if jobs == 1 or len(types) == 1:
+        return {t: pretrain(cfg, t, out / t, progress) for t in types}
+    return _pretrain_parallel(cfg, types, out, jobs)
+
+
+def _order(p: DictConfig, types: list[str]) -> dict[str, str | None]:
+    """Each listed type's prerequisite among the listed types (its ``init_from`` source), or None.
+    A source that is not listed must already be pretrained (its checkpoint is read)."""
+    deps = {t: (_init_from(p, t) if _init_from(p, t) in types else None) for t in types}
+    for t in types:  # a cycle would wait forever
+        seen, u = {t}, deps[t]
+        while u is not None:
+            if u in seen:
+                raise build.ConfigError(f"skills.pretrain.init_from has a cycle through {t!r}")
+            seen.add(u)
+            u = deps[u]
+    return deps
+
+
+def _pretrain_worker(container: dict, name: str, out: str) -> dict:
+    return pretrain(OmegaConf.create(container), name, Path(out), progress=False)
+
+
+def _pretrain_parallel(cfg: DictConfig, types: list[str], out: Path, jobs: int) -> dict[str, dict]:
+    import multiprocessing as mp
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    deps = _order(settings(cfg), types)
+    container = OmegaConf.to_container(cfg, resolve=True)
+    if str(cfg.train.torch_threads) == "auto":
+        container["train"]["torch_threads"] = max(1, build._cores() // jobs)
+    metas: dict[str, dict] = {}
+    running: dict = {}
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("spawn")) as pool:
+        while len(metas) < len(types):
+            for t in types:
+                ready = deps[t] is None or deps[t] in metas
+                if t not in metas and t not in running.values() and ready and len(running) < jobs:
+                    print(f"skills pretrain {t}: started ({len(running) + 1} of {jobs} jobs)", flush=True)
+                    running[pool.submit(_pretrain_worker, container, t, str(out / t))] = t
+            done, _ = wait(running, return_when=FIRST_COMPLETED)
+            for fut in done:
+                t = running.pop(fut)
+                metas[t] = fut.result()  # a failed type raises here; the finished ones are kept
+                print(f"skills pretrain {t}: done in {metas[t]['pretrain_wall_s']:.0f} s, learned success "
+                      f"{metas[t]['learned_success']:.3f}", flush=True)
+    return {t: metas[t] for t in types}
 
 
 def pretrain(cfg: DictConfig, name: str, out: Path, progress: bool = True) -> dict:
