@@ -2,8 +2,8 @@
 
 A high level that calls the oracle's next sub-task with probability ``p`` and a random skill
 of the library otherwise, run over fresh episodes with one skill library: task success,
-primitive steps per episode, and the calls that ran out of their step budget (per skill verb
-and object). It stands in for a high level part way through training, so it tells what a
+primitive steps per episode, the calls that ran out of their step budget (per skill verb
+and object) and, in Crafter, the episodes that ended in the player's death. It stands in for a high level part way through training, so it tells what a
 library costs the high level per episode; the training runs are what decide.
 
     python experiments/skill_probe.py [env] [task] [p] [episodes] [overrides ...]
@@ -30,7 +30,7 @@ def probe(env_name: str, task: str, p: float, episodes: int, overrides: list[str
     env = build.option_env(cfg, shaped=False)
     lib = env.library
     rng = np.random.default_rng(0)
-    success, steps, budget = [], [], collections.Counter()
+    success, steps, budget, deaths = [], [], collections.Counter(), 0
     for ep in range(episodes):
         env.reset(seed=1000 + ep)
         done, k = False, 0
@@ -44,8 +44,10 @@ def probe(env_name: str, task: str, p: float, episodes: int, overrides: list[str
             done = term or trunc
         success.append(info["success"])
         steps.append(k)
+        player = getattr(env.env.unwrapped, "player", None)  # Crafter's
+        deaths += int(player is not None and player.health <= 0)
     return {"success": float(np.mean(success)), "steps_per_episode": float(np.mean(steps)),
-            "budget_exhausted": sum(budget.values()), "by_skill": dict(budget)}
+            "budget_exhausted": sum(budget.values()), "by_skill": dict(budget), "deaths": deaths}
 
 
 if __name__ == "__main__":
@@ -58,4 +60,4 @@ if __name__ == "__main__":
     r = probe(env_name, task, p, episodes, overrides)
     print(f"{env_name} {task} p={p} {' '.join(overrides)}: success {r['success']:.3f}, "
           f"{r['steps_per_episode']:.1f} primitive steps per episode, "
-          f"{r['budget_exhausted']} budget-exhausted calls {r['by_skill']}")
+          f"{r['budget_exhausted']} budget-exhausted calls {r['by_skill']}, {r['deaths']} deaths")

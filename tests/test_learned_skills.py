@@ -286,6 +286,7 @@ def test_crafter_tiny_pretraining(tmp_path):
     assert meta["env"] == "crafter" and meta["eval_episodes"] == 3
     assert meta["planner_success"] == 1.0
     assert meta["retrain"].startswith("llmhrl skills pretrain env=crafter train.force=true")
+    assert meta["code"] and meta["code"] != "unknown"  # the code that trained them
     rows = [json.loads(line) for line in (tmp_path / "m" / "metrics.jsonl").open()]
     assert 512 <= rows[-1]["env_steps"] < 1024  # the tiny budget, not a shipped type's
 

@@ -31,6 +31,7 @@ from omegaconf import DictConfig, OmegaConf
 from llmhrl.envs import make_task
 from llmhrl.learners.ppo import PPOConfig, PPOLearner
 from llmhrl.learners.rollout import Collector
+from llmhrl.provenance import code_version
 from llmhrl.runner import build
 from llmhrl.runner.progress import Progress
 from llmhrl.runner.train import restore, save_checkpoint, trim_metrics
@@ -242,7 +243,7 @@ def pretrain(cfg: DictConfig, name: str, out: Path, progress: bool = True) -> di
     policy = FrozenPolicy(arrays, {})
     result = evaluate_type(cfg, name, policy, int(p.eval_episodes))
     meta = {"skill_type": name, "env": cfg.env.name, "seed": seed, "train_env_steps": collector.env_steps,
-            "pretrain_wall_s": wall, "eval_episodes": int(p.eval_episodes), **result,
+            "pretrain_wall_s": wall, "code": code_version(), "eval_episodes": int(p.eval_episodes), **result,
             "eval_settings": _eval_settings(cfg, 0),
             "config": OmegaConf.to_container(p, resolve=True),
             # the types after the first start from its trunk, so they retrain in one run
