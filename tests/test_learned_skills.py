@@ -603,3 +603,17 @@ def test_pretraining_jobs_must_be_positive():
 
     with pytest.raises(build.ConfigError, match="skills.pretrain.jobs"):
         pretrain_all(make_cfg(*PRETRAIN_TINY, "skills.pretrain.jobs=0"))
+
+
+def test_a_failed_type_stops_the_parallel_pretraining_at_once(tmp_path):
+    """pick starts from a trunk that was never trained: its ConfigError reaches the caller while
+    goto, with a budget far beyond this test, is still running; goto is stopped, not waited for."""
+    from llmhrl.runner.pretrain import pretrain_all
+
+    common = [o for o in PRETRAIN_TINY if not o.startswith("skills.pretrain.init_from")]
+    cfg = make_cfg(*common, "skills.pretrain.types=[goto,pick]", "skills.pretrain.init_from={pick: unlock}",
+                   "+skills.pretrain.steps.goto=100000000", "skills.pretrain.jobs=2", "train.torch_threads=1",
+                   f"skills.pretrain.out={tmp_path}")
+    with pytest.raises(build.ConfigError, match="no checkpoint"):
+        pretrain_all(cfg, progress=False)
+    assert not (tmp_path / "goto" / "goto.json").exists()  # stopped part way

@@ -156,7 +156,8 @@ def _pretrain_parallel(cfg: DictConfig, types: list[str], out: Path, jobs: int) 
         container["train"]["torch_threads"] = max(1, build._cores() // jobs)
     metas: dict[str, dict] = {}
     running: dict = {}
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("spawn")) as pool:
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("spawn"))
+    try:
         while len(metas) < len(types):
             for t in types:
                 ready = deps[t] is None or deps[t] in metas
@@ -166,9 +167,17 @@ def _pretrain_parallel(cfg: DictConfig, types: list[str], out: Path, jobs: int) 
             done, _ = wait(running, return_when=FIRST_COMPLETED)
             for fut in done:
                 t = running.pop(fut)
-                metas[t] = fut.result()  # a failed type raises here; the finished ones are kept
+                metas[t] = fut.result()  # a failed type raises here
                 print(f"skills pretrain {t}: done in {metas[t]['pretrain_wall_s']:.0f} s, learned success "
                       f"{metas[t]['learned_success']:.3f}", flush=True)
+    except BaseException:
+        # a failed type (or Ctrl-C) stops the others now instead of after their whole budgets;
+        # finished types are kept, and the stopped ones resume from their last checkpoint
+        for proc in list(getattr(pool, "_processes", {}).values()):
+            proc.terminate()
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
     return {t: metas[t] for t in types}
 
 
