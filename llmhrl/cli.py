@@ -386,8 +386,9 @@ def _skills_cfg(overrides):
 
 @skills_app.command("pretrain", context_settings={"allow_extra_args": True, "ignore_unknown_options": True})
 def skills_pretrain(
-    overrides: list[str] = typer.Argument(None, help="Hydra overrides: env=minigrid skills.pretrain.types=[goto] "
-                                          "skills.pretrain.out=DIR skills.pretrain.env_steps=N seed=S"),
+    overrides: list[str] = typer.Argument(None, help="Hydra overrides: env=minigrid skills.pretrain.types=\\[goto] "
+                                          "skills.pretrain.out=DIR skills.pretrain.env_steps=N seed=S "
+                                          "skills.pretrain.jobs=2 (types side by side)"),
     progress: bool = typer.Option(True, help="progress bar per skill type"),
     ship: Path = typer.Option(None, help="also copy the frozen weights into this directory (make "
                               "pretrain-skills ships them into the package)"),
@@ -417,7 +418,7 @@ def skills_pretrain(
 @skills_app.command("eval", context_settings={"allow_extra_args": True, "ignore_unknown_options": True})
 def skills_eval(
     overrides: list[str] = typer.Argument(None, help="Hydra overrides: skills.weights=DIR (default: the "
-                                          "shipped weights) skills.sample=false skills.pretrain.types=[..]"),
+                                          "shipped weights) skills.sample=false skills.pretrain.types=\\[..]"),
     episodes: int = typer.Option(500, help="fresh seeded sub-task episodes per skill type"),
     seed: int = typer.Option(0, help="evaluation seed"),
     write: bool = typer.Option(False, help="also write the measurements into the weights' .json files "

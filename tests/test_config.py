@@ -53,3 +53,9 @@ def test_help_lists_groups():
         assert f"{g}:" in out
     hydra_help = run_cli("train", "--help").stdout
     assert "key_corridor_v1" in hydra_help and "llmxhrl" in hydra_help
+
+
+def test_help_keeps_the_brackets_of_list_overrides():
+    """Rich reads ``[goto]`` as markup and drops it unless escaped: the help shows the override whole."""
+    assert "skills.pretrain.types=[goto]" in run_cli("skills", "pretrain", "--help").stdout.replace("\n", " ")
+    assert "skills.pretrain.types=[..]" in run_cli("skills", "eval", "--help").stdout
