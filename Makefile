@@ -84,14 +84,14 @@ reproduce-figures:
 	done
 
 # retrain the shipped skill weights (llmhrl/skills/weights/<env>) from scratch, one torch thread
-# per type and JOBS types side by side (a type waits for the one its trunk starts from);
+# per type and PRETRAIN_JOBS types side by side (a type waits for the one its trunk starts from);
 # make pretrain-skills ENVS=crafter: one env only
 ENVS ?= minigrid crafter
-JOBS ?= 2
+PRETRAIN_JOBS ?= 2
 pretrain-skills:
 	for env in $(ENVS); do \
 	  $(BIN)/llmhrl skills pretrain env=$$env train.force=true train.torch_threads=1 \
-	    skills.pretrain.jobs=$(JOBS) --ship $(SHIP)/$$env $(ARGS) || exit 1; \
+	    skills.pretrain.jobs=$(PRETRAIN_JOBS) --ship $(SHIP)/$$env $(ARGS) || exit 1; \
 	done
 
 prior-quality:
