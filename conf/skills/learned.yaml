@@ -20,7 +20,7 @@ pretrain:
     roam: 0.5
   init_from: goto     # later types start their observation trunk from this type's (shared navigation);
                       # a mapping {default: T, <type>: T2, ...} picks one per type
-  jobs: 1            # types trained side by side (worker processes); a type waits for its init_from
+  jobs: 1             # types trained side by side (worker processes); a type waits for its init_from
                       # source; train.torch_threads=auto then gives each cores // jobs threads
   eval_episodes: 500  # fresh sub-task episodes for the success rate written beside the weights
   shaping: 0.05       # potential-based shaping per step of planner distance to the target
