@@ -3,8 +3,9 @@
 A high level that calls the oracle's next sub-task with probability ``p`` and a random skill
 of the library otherwise, run over fresh episodes with one skill library: task success,
 primitive steps per episode, the calls that ran out of their step budget (per skill verb
-and object) and, in Crafter, the episodes that ended in the player's death. It stands in for a high level part way through training, so it tells what a
-library costs the high level per episode; the training runs are what decide.
+and object) and, in Crafter, the episodes that ended in the player's death. It stands in for a
+high level part way through training, so it tells what a library costs the high level per
+episode; the training runs are what decide.
 
     python experiments/skill_probe.py [env] [task] [p] [episodes] [overrides ...]
     python experiments/skill_probe.py minigrid key_corridor_v1 0.6 150 skills=learned

@@ -617,3 +617,12 @@ def test_a_failed_type_stops_the_parallel_pretraining_at_once(tmp_path):
     with pytest.raises(build.ConfigError, match="no checkpoint"):
         pretrain_all(cfg, progress=False)
     assert not (tmp_path / "goto" / "goto.json").exists()  # stopped part way
+
+
+def test_an_init_from_cycle_is_refused_before_training(tmp_path):
+    from llmhrl.runner.pretrain import check
+
+    cfg = make_cfg(*PRETRAIN_TINY, "skills.pretrain.types=[goto,pick]",
+                   "skills.pretrain.init_from={goto: pick, pick: goto}", f"skills.pretrain.out={tmp_path}")
+    with pytest.raises(build.ConfigError, match="cycle"):
+        check(cfg)

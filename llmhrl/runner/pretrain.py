@@ -50,6 +50,9 @@ def check(cfg: DictConfig) -> list[str]:
     unknown = [t for t in types if t not in known]
     if unknown:
         raise build.ConfigError(f"unknown {cfg.env.name} skill type(s) {unknown}; choose from {list(known)}")
+    if int(settings(cfg).get("jobs", 1)) < 1:
+        raise build.ConfigError(f"skills.pretrain.jobs must be >= 1, got {settings(cfg).jobs}")
+    _order(settings(cfg), types)  # an init_from cycle would wait forever
     return types
 
 
@@ -121,8 +124,6 @@ def pretrain_all(cfg: DictConfig, progress: bool = True) -> dict[str, dict]:
     types = check(cfg)
     out = Path(settings(cfg).out)
     jobs = int(settings(cfg).get("jobs", 1))
-    if jobs < 1:
-        raise build.ConfigError(f"skills.pretrain.jobs must be >= 1, got {jobs}")
     if jobs == 1 or len(types) == 1:
         return {t: pretrain(cfg, t, out / t, progress) for t in types}
     return _pretrain_parallel(cfg, types, out, jobs)
@@ -132,7 +133,7 @@ def _order(p: DictConfig, types: list[str]) -> dict[str, str | None]:
     """Each listed type's prerequisite among the listed types (its ``init_from`` source), or None.
     A source that is not listed must already be pretrained (its checkpoint is read)."""
     deps = {t: (_init_from(p, t) if _init_from(p, t) in types else None) for t in types}
-    for t in types:  # a cycle would wait forever
+    for t in types:
         seen, u = {t}, deps[t]
         while u is not None:
             if u in seen:
