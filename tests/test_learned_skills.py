@@ -4,6 +4,8 @@ contract that planner and learned skills share."""
 import copy
 import json
 import pickle
+import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -181,6 +183,37 @@ def test_library_pickles_by_reference():
     assert len(blob) < 200_000
     again = pickle.loads(blob)
     assert again[0].policy is lib[0].policy  # one copy per process
+
+
+def test_a_checkpoint_names_the_shipped_weights_relative_to_the_package(tmp_path):
+    """A run resumes from another checkout (a removed worktree, another clone): the pickle names
+    the shipped weights relative to the package, and a checkpoint of older code, which named
+    them by absolute path, is read too."""
+    lib = learned_minigrid_skills()
+    blob = pickle.dumps(lib)
+    assert b"shipped:minigrid/" in blob and str(weights_dir("minigrid")).encode() not in blob
+    assert pickle.loads(blob)[0].policy is lib[0].policy
+    gone = Path("/nowhere/clone/llmhrl/skills/weights/minigrid") / lib[0].policy.path.name
+    assert FrozenPolicy.load(gone) is lib[0].policy
+
+
+def test_resuming_on_changed_weights_is_refused(tmp_path):
+    """Weights of a user's own directory are named by path and content hash: a checkpoint does
+    not resume on weights retrained since, and names the fix; gone weights name the file."""
+    src = weights_dir("minigrid")
+    for f in src.glob("pick.*"):
+        shutil.copy(f, tmp_path / f.name)
+    policy = FrozenPolicy.load(tmp_path / "pick.npz")
+    blob = pickle.dumps(policy)
+    assert pickle.loads(blob) is policy
+    arrays = dict(np.load(tmp_path / "pick.npz"))
+    arrays["trunk.b"] = arrays["trunk.b"] + 1.0
+    np.savez(tmp_path / "pick.npz", **arrays)
+    with pytest.raises(ValueError, match="changed since this checkpoint"):
+        pickle.loads(blob)
+    (tmp_path / "pick.npz").unlink()
+    with pytest.raises(FileNotFoundError, match="pick.npz, which is gone"):
+        pickle.loads(blob)
 
 
 # -- pretraining ---------------------------------------------------------------------------

@@ -29,6 +29,7 @@ rate measured on fresh sub-task episodes. The shipped ones live in ``llmhrl/skil
 from __future__ import annotations
 
 import functools
+import hashlib
 import json
 from collections.abc import Callable
 from importlib import resources
@@ -148,6 +149,7 @@ class FrozenPolicy:
 
     def __init__(self, arrays: dict[str, np.ndarray], meta: dict, path: Path | None = None):
         self.meta, self.path = meta, path
+        self.sha256 = None  # of the .npz file it was loaded from
         self.arrays = {k: np.asarray(v, dtype=np.float32) for k, v in arrays.items()}
         keys = sorted({k.split(".")[1] for k in self.arrays if k.startswith("obs.")})
         self.tables = []
@@ -166,13 +168,21 @@ class FrozenPolicy:
     def load(cls, path: Path | str) -> FrozenPolicy:
         """Load ``<type>.npz`` (and its ``.json``); one copy per file and process, shared by
         every skill and env that uses it."""
-        return _load(str(Path(path).resolve().with_suffix(".npz")))
+        p = Path(path)
+        if not p.exists() and _shipped_part(p) is not None:
+            # a checkpoint of older code names the shipped weights of the checkout that made it
+            # (a worktree since removed, another clone): they are this package's shipped weights
+            p = _shipped_root() / _shipped_part(p)
+        return _load(str(p.resolve().with_suffix(".npz")))
 
     def __reduce__(self):
-        # a checkpoint stores where the frozen weights are, not a copy per skill and env
+        # a checkpoint stores where the frozen weights are (the shipped ones relative to the
+        # package, so a run resumes from another checkout) and their content hash, not a copy
         if self.path is None:
             return (FrozenPolicy, (self.arrays, self.meta))
-        return (FrozenPolicy.load, (str(self.path),))
+        part = _shipped_part(self.path)
+        ref = f"{SHIPPED}{part.as_posix()}" if part is not None else str(self.path)
+        return (_restore, (ref, self.sha256))
 
     def logits(self, obs: dict[str, np.ndarray]) -> np.ndarray:
         parts = []
@@ -186,6 +196,41 @@ class FrozenPolicy:
         return self.w3 @ np.tanh(self.w2 @ h + self.b2) + self.b3
 
 
+SHIPPED = "shipped:"
+
+
+def _shipped_root() -> Path:
+    return Path(str(resources.files("llmhrl.skills") / "weights"))
+
+
+def _shipped_part(path: Path) -> Path | None:
+    """``<env>/<type>.npz`` where ``path`` is a shipped weights file (of this checkout or of
+    another one: ``.../llmhrl/skills/weights/<env>/<type>.npz``), else None."""
+    parts = Path(path).parts
+    if len(parts) >= 5 and parts[-5:-2] == ("llmhrl", "skills", "weights"):
+        return Path(*parts[-2:])
+    return None
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _restore(ref: str, sha256: str) -> FrozenPolicy:
+    """The frozen policy a checkpoint names, refused where its weights changed since."""
+    path = _shipped_root() / ref[len(SHIPPED):] if ref.startswith(SHIPPED) else Path(ref)
+    if not path.exists():
+        raise FileNotFoundError(
+            f"the checkpoint's learned skills use {path}, which is gone: restore that file, "
+            f"or start the run afresh in a new output directory")
+    if _sha256(path) != sha256:
+        raise ValueError(
+            f"the learned-skill weights {path} changed since this checkpoint was written, so "
+            f"resuming would mix two skill libraries: restore the old weights (git checkout), or "
+            f"start the run afresh in a new output directory")
+    return FrozenPolicy.load(path)
+
+
 @functools.lru_cache(maxsize=None)
 def _load(path: str) -> FrozenPolicy:
     p = Path(path)
@@ -193,7 +238,9 @@ def _load(path: str) -> FrozenPolicy:
         arrays = dict(z)
     meta_path = p.with_suffix(".json")
     meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
-    return FrozenPolicy(arrays, meta, p)
+    policy = FrozenPolicy(arrays, meta, p)
+    policy.sha256 = _sha256(p)
+    return policy
 
 
 def weights_dir(env_name: str = "minigrid") -> Path:
