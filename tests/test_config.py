@@ -40,11 +40,26 @@ def test_a_users_error_in_the_other_commands_is_its_message_not_a_traceback():
         assert "Traceback" not in r.stderr and "\u2500" not in r.stderr  # no Rich box either
 
 
+def test_a_bad_setting_of_train_is_its_message_not_a_traceback(tmp_path):
+    r = run_cli("train", "env=crafter", "task=unlock_reach", f"hydra.run.dir={tmp_path}")
+    assert r.returncode != 0 and "Traceback" not in r.stderr, r.stderr
+    assert "Error: task=unlock_reach belongs to env=minigrid, not env=crafter" in r.stderr
+    assert not (tmp_path / "checkpoint.pt").exists() and not (tmp_path / "config.yaml").exists()
+
+
 def test_semantic_checks_name_the_fix():
     with pytest.raises(build.ConfigError, match="prior=minilm"):
         build.check(make_cfg("method=llmxhrl", "prior=none"))
     with pytest.raises(build.ConfigError, match="env_steps"):
         build.check(make_cfg("train.env_steps=0"))
+    # a value of the wrong type is named, not a traceback from deep in torch or numpy
+    for override, says in (("seed=abc", "seed must be a whole number >= 0, got 'abc'"),
+                           ("seed=-1", "seed must be a whole number"),
+                           ("seed=1.5", "seed must be a whole number"),
+                           ("train.env_steps=10k", "train.env_steps must be a whole number >= 1, got '10k'"),
+                           ("eval.episodes=true", "eval.episodes must be a whole number")):
+        with pytest.raises(build.ConfigError, match=says):
+            build.check(make_cfg(override))
 
 
 def test_help_lists_groups():

@@ -59,7 +59,16 @@ def skill_library(cfg: DictConfig):
                       f"env=skillhack, env=uarm")
 
 
+def _whole(cfg: DictConfig, key: str, least: int, hint: str = "") -> None:
+    """A setting that must be a whole number of at least ``least``: an error that names it."""
+    value = OmegaConf.select(cfg, key)
+    if isinstance(value, bool) or not isinstance(value, int) or value < least:
+        raise ConfigError(f"{key} must be a whole number >= {least}, got {value!r}{hint}")
+
+
 def check(cfg: DictConfig) -> None:
+    _whole(cfg, "seed", 0)
+    _whole(cfg, "eval.episodes", 0)
     if cfg.task.name not in TASKS:
         raise ConfigError(f"unknown task {cfg.task.name!r}; choose one of {sorted(TASKS)}")
     if cfg.task.env != cfg.env.name:
@@ -68,11 +77,10 @@ def check(cfg: DictConfig) -> None:
             f"run with env={cfg.task.env}"
         )
     if cfg.learner.name == "qlearning":
-        if int(cfg.train.get("episodes") or 0) <= 0:
-            raise ConfigError(f"learner=qlearning is budgeted in episodes: set train.episodes (got "
-                              f"{cfg.train.get('episodes')}); the uArm tasks set it, e.g. task=swap_blocks")
-    elif int(cfg.train.env_steps or 0) <= 0:
-        raise ConfigError(f"train.env_steps must be positive, got {cfg.train.env_steps}")
+        _whole(cfg, "train.episodes", 1, ": learner=qlearning is budgeted in episodes; the uArm "
+               "tasks set it, e.g. task=swap_blocks")
+    else:
+        _whole(cfg, "train.env_steps", 1, " (a budget in primitive environment steps)")
     try:
         resolve_device(OmegaConf.select(cfg, "train.device", default="auto"), "train.device")
     except ValueError as e:
