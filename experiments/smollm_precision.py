@@ -4,7 +4,8 @@ decision and how often each picks float32's top skill, on the same decisions, in
     python experiments/smollm_precision.py [decisions per task] [threads] [task ...]
 
 Modes: ``float32`` (the reference and the default), ``bfloat16`` and ``float16`` (the whole model
-cast), and ``float32+bf16-matmul`` (float32 weights and activations, oneDNN's matrix products in
+cast), ``qint8-dynamic`` (the decoder's linear layers in int8, activations quantized per call),
+and ``float32+bf16-matmul`` (float32 weights and activations, oneDNN's matrix products in
 bfloat16 with float32 accumulation: ``torch.backends.mkldnn.matmul.fp32_precision = "bf16"``, AMX
 where the CPU has it). Decisions are taken along the oracle's trajectories on seeds 500000+ (never
 training or evaluation seeds), default UnlockReach and KeyCorridor v1. The shipped answers are
@@ -36,12 +37,25 @@ def _timed(scorer: Scorer, parts) -> tuple[float, list[np.ndarray]]:
     return (time.perf_counter() - t0) / len(parts), out
 
 
+def _qint8(model):
+    """The decoder's linear layers with int8 weights (per output channel) and int8 activations
+    quantized per call (``torch.ao`` dynamic quantization, fbgemm on x86); the output layer
+    stays float32 (the scorer reads its " Yes"/" No" rows)."""
+    from torch.ao.quantization import default_dynamic_qconfig, per_channel_dynamic_qconfig, quantize_dynamic
+
+    m = copy.deepcopy(model)
+    spec = {name: per_channel_dynamic_qconfig if per_channel_dynamic_qconfig else default_dynamic_qconfig
+            for name, mod in m.named_modules() if isinstance(mod, torch.nn.Linear) and "lm_head" not in name}
+    return quantize_dynamic(m, spec, dtype=torch.qint8)
+
+
 def main(n: int = 10, threads: int = 2, tasks: tuple[str, ...] = ("unlock_reach", "key_corridor_v1")) -> list[dict]:
     torch.set_num_threads(threads)
     parts = {t: decisions(t, n) for t in tasks}
     tok, m32 = load(str(shipped_model()), "float32", "cpu")
     modes = {"float32": lambda: m32, "bfloat16": lambda: copy.deepcopy(m32).to(torch.bfloat16),
-             "float16": lambda: copy.deepcopy(m32).to(torch.float16), "float32+bf16-matmul": lambda: m32}
+             "float16": lambda: copy.deepcopy(m32).to(torch.float16), "float32+bf16-matmul": lambda: m32,
+             "qint8-dynamic": lambda: _qint8(m32)}
     ref, rows = {}, []
     for mode, model in modes.items():
         matmul = torch.backends.mkldnn.matmul

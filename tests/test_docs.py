@@ -67,6 +67,7 @@ def test_results_page_numbers_are_the_runs_eval_json(tmp_path):
     page = results_page(sweep, tmp_path / "docs", command="llmhrl results sweep")
     text = page.read_text()
     assert "llmhrl results sweep" in text and "code version" in text
+    assert "before runs recorded it" not in text  # said only where a run lacks its code version
     rows = {}
     for line in text.split("## Every run", 1)[1].splitlines():
         cells = [c.strip() for c in line.strip("|").split("|")]
