@@ -43,6 +43,9 @@ def _qint8(model):
     stays float32 (the scorer reads its " Yes"/" No" rows)."""
     from torch.ao.quantization import default_dynamic_qconfig, per_channel_dynamic_qconfig, quantize_dynamic
 
+    import warnings
+
+    warnings.filterwarnings("ignore", message=".*deprecated.*")  # torch.ao's notices, once per layer
     m = copy.deepcopy(model)
     spec = {name: per_channel_dynamic_qconfig if per_channel_dynamic_qconfig else default_dynamic_qconfig
             for name, mod in m.named_modules() if isinstance(mod, torch.nn.Linear) and "lm_head" not in name}
