@@ -5,3 +5,8 @@ command line can recognise them without importing torch or the priors."""
 class UserError(Exception):
     """A config that cannot run, a prior that cannot answer, an unusable cache, runs that clash:
     the message names the problem and the fix, and is the whole report (no traceback)."""
+
+
+class CheckpointMismatch(UserError, ValueError):
+    """A checkpoint that cannot resume with what is here now (weights it names changed or went
+    missing): resuming would mix two runs, so the run stops and says how to go on."""

@@ -13,6 +13,7 @@ import torch
 from tests.conftest import TINY, make_cfg
 
 from llmhrl.envs import make_task
+from llmhrl.errors import CheckpointMismatch
 from llmhrl.runner import build
 from llmhrl.runner.pretrain import _learner, evaluate_type, export, pretrain
 from llmhrl.skills.base import SkillStatus, run_skill
@@ -209,10 +210,10 @@ def test_resuming_on_changed_weights_is_refused(tmp_path):
     arrays = dict(np.load(tmp_path / "pick.npz"))
     arrays["trunk.b"] = arrays["trunk.b"] + 1.0
     np.savez(tmp_path / "pick.npz", **arrays)
-    with pytest.raises(ValueError, match="changed since this checkpoint"):
+    with pytest.raises(CheckpointMismatch, match="changed since this checkpoint"):
         pickle.loads(blob)
     (tmp_path / "pick.npz").unlink()
-    with pytest.raises(FileNotFoundError, match="pick.npz, which is gone"):
+    with pytest.raises(CheckpointMismatch, match="pick.npz, which is gone"):
         pickle.loads(blob)
 
 
@@ -344,11 +345,23 @@ def test_cli_skills_eval_and_a_run_with_learned_skills(tmp_path):
     assert written["eval_settings"] == {"seed": 0, "sample": True, "escape": 1}
     assert written["pretrain_wall_s"] == shipped["pretrain_wall_s"] and written["config"] == shipped["config"]
     assert json.loads((weights / "pick.json").read_text()) == json.loads((weights_dir() / "pick.json").read_text())
-    r = run_cli("train", *TINY, "skills=learned", "task=key_corridor_v0", "seed=1", f"hydra.run.dir={tmp_path}")
+    run = tmp_path / "run"
+    train = ("train", *TINY, "skills=learned", f"skills.weights={weights}", "task=key_corridor_v0", "seed=1",
+             f"hydra.run.dir={run}")
+    r = run_cli(*train)
     assert r.returncode == 0, r.stderr[-2000:]
-    ev = json.loads((tmp_path / "eval.json").read_text())
+    ev = json.loads((run / "eval.json").read_text())
     assert ev["episodes"] == 3
-    assert "name: learned" in (tmp_path / "config.yaml").read_text()
+    assert "name: learned" in (run / "config.yaml").read_text()
+    # weights retrained under a run's checkpoint: the run does not resume on them, and says why
+    (run / "eval.json").unlink()
+    arrays = dict(np.load(weights / "goto.npz"))
+    np.savez(weights / "goto.npz", **{k: v + 1 if k == "trunk.b" else v for k, v in arrays.items()})
+    r = run_cli(*train)
+    assert r.returncode == 1 and "Traceback" not in r.stderr, r.stderr[-2000:]
+    assert f"Error: the learned-skill weights {weights / 'goto.npz'} changed since this checkpoint" in r.stderr
+    assert "its checkpoint cannot resume here" in (run / "train.log").read_text()
+    assert not (run / "eval.json").exists()
 
 
 def test_cached_view_matches_a_fresh_one():

@@ -17,12 +17,12 @@ CONF_DIR = str(Path(__file__).resolve().parents[2] / "conf")
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="config")
 def main(cfg: DictConfig) -> float:
-    from llmhrl.runner.build import ConfigError
+    from llmhrl.errors import UserError
     from llmhrl.runner.train import run_dir, train
 
     try:
         result = train(cfg, run_dir())
-    except ConfigError as e:  # a user's setting: its message, not a traceback
+    except UserError as e:  # a user's setting, a prior that cannot answer: its message, not a traceback
         raise SystemExit(f"Error: {e}") from None
     print(json.dumps({k: result[k] for k in ("task", "method", "seed", "success_rate", "env_steps")}))
     return result["success_rate"]

@@ -18,6 +18,7 @@ import torch
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
+from llmhrl.errors import CheckpointMismatch
 from llmhrl.learners.schedules import lambda_at
 from llmhrl.priors.llm import PriorUnavailable
 from llmhrl.provenance import code_version
@@ -56,7 +57,9 @@ def train(cfg: DictConfig, out: Path) -> dict:
             result = _train(cfg, out, log)
         except BaseException as e:
             first = str(e).splitlines()[0] if str(e) else ""
-            then = ("the same command resumes from its last checkpoint" if (out / "checkpoint.pt").exists()
+            then = ("its checkpoint cannot resume here (the error says why and what to do)"
+                    if isinstance(e, CheckpointMismatch) else
+                    "the same command resumes from its last checkpoint" if (out / "checkpoint.pt").exists()
                     else "no checkpoint yet: the same command starts it again")
             log.error(f"stopped by {type(e).__name__}{': ' + first if first else ''}; {then}")
             raise

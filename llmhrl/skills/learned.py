@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 from minigrid.core.constants import COLOR_NAMES, OBJECT_TO_IDX
 
+from llmhrl.errors import CheckpointMismatch
 from llmhrl.skills.base import Skill, SkillLibrary, SkillStatus, run_skill
 from llmhrl.skills.minigrid import (FORWARD, LEFT, RIGHT, GoToObject, OpenBox, OpenDoor, PickupObject,
                                     PlannerSkill, UnlockDoor, find, minigrid_skills, plan_to_face, reachable_cells)
@@ -220,11 +221,11 @@ def _restore(ref: str, sha256: str) -> FrozenPolicy:
     """The frozen policy a checkpoint names, refused where its weights changed since."""
     path = _shipped_root() / ref[len(SHIPPED):] if ref.startswith(SHIPPED) else Path(ref)
     if not path.exists():
-        raise FileNotFoundError(
+        raise CheckpointMismatch(
             f"the checkpoint's learned skills use {path}, which is gone: restore that file, "
             f"or start the run afresh in a new output directory")
     if _sha256(path) != sha256:
-        raise ValueError(
+        raise CheckpointMismatch(
             f"the learned-skill weights {path} changed since this checkpoint was written, so "
             f"resuming would mix two skill libraries: restore the old weights (git checkout), or "
             f"start the run afresh in a new output directory")
