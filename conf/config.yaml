@@ -30,6 +30,10 @@ eval:
   greedy: false                  # sample from pi (argmax can repeat a failing skill forever)
   batch: 16                      # episodes run side by side (one forward per step); results do not
                                  # depend on it: episode k has its own layout seed and generator
+  every: 0                       # during training, evaluate the deployed policy (lambda 0, no prior)
+                                 # every this many primitive steps: eval_success in metrics.jsonl;
+                                 # 0: at the end only. Training does not depend on it.
+  every_episodes: 20             # episodes of each of those evaluations (the final eval's first ones)
 
 hydra:
   run:

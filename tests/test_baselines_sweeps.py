@@ -283,3 +283,22 @@ def test_sigterm_to_a_sweep_stops_its_workers(tmp_path):
     for w in left:
         os.kill(w, signal.SIGKILL)
     assert not left, f"workers still running after the sweep got SIGTERM: {left}"
+
+
+def test_the_deployed_policy_curve_holds_each_evaluation_until_the_next(tmp_path):
+    from llmhrl.analysis.figures import eval_curve
+
+    rows = [{"env_steps": 100, "eval_success": 0.2}, {"env_steps": 200},
+            {"env_steps": 300, "eval_success": 0.8}]
+    got = eval_curve(rows, np.array([0, 50, 100, 200, 300, 400]))
+    assert np.isnan(got[:2]).all() and got[2:].tolist() == [0.2, 0.2, 0.8, 0.8]
+    assert eval_curve([{"env_steps": 100, "train_success": 0.5}], np.array([0, 100])) is None
+    # a sweep whose runs evaluated during training is drawn with that curve too
+    sweep = tmp_path / "sweep"
+    for seed in range(2):
+        _synthetic_run(sweep, "unlock_reach", "llmxhrl", seed, 0.9, [0.0, 0.5, 1.0])
+        d = next(p for p in sweep.iterdir() if p.name.endswith(f"seed{seed}") and "llmxhrl" in p.name)
+        lines = [json.loads(x) for x in (d / "metrics.jsonl").read_text().splitlines()]
+        lines[-1]["eval_success"] = 0.5
+        (d / "metrics.jsonl").write_text("".join(json.dumps(r) + "\n" for r in lines))
+    assert (tmp_path / "fig" / "unlock_reach.png") in make_figures(sweep, tmp_path / "fig")

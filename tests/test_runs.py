@@ -257,3 +257,39 @@ def test_a_crowded_run_says_so_in_its_log(tiny_cfg, tmp_path, monkeypatch):
     busy = (tmp_path / "busy" / "train.log").read_text()
     assert "WARNING" in busy and "2 torch threads on 2 cores of which other processes keep 2.0 busy" in busy
     assert "WARNING" not in (tmp_path / "idle" / "train.log").read_text()
+
+
+def test_evaluation_during_training_leaves_training_as_it_was(tiny_cfg, tmp_path, monkeypatch):
+    """eval.every: the deployed policy's success in metrics.jsonl at each multiple of the
+    interval and at the end, in envs of its own (learned skills sample their actions), so the
+    training metrics and the final evaluation are those of a run without it; a resumed run
+    gives the same evaluations."""
+    base = ("prior=simulated", "skills=learned", "train.env_steps=2000", "train.checkpoint_every=2")
+    train(tiny_cfg(*base), tmp_path / "plain")
+    cfg = tiny_cfg(*base, "eval.every=500", "eval.every_episodes=3")
+    train(cfg, tmp_path / "evals")
+    rows = _metrics(tmp_path / "evals")
+    with_eval = [r for r in rows if "eval_success" in r]
+    crossed = [r for i, r in enumerate(rows)
+               if r["env_steps"] // 500 > (rows[i - 1]["env_steps"] if i else 0) // 500 or i == len(rows) - 1]
+    assert with_eval == crossed and len(with_eval) >= 4
+    for r in with_eval:
+        assert 0.0 <= r["eval_success"] <= 1.0 and r["eval_episodes"] == 3 and r["eval_decisions"] >= 1
+    stripped = [{k: v for k, v in r.items() if not k.startswith("eval_")} for r in rows]
+    assert stripped == _metrics(tmp_path / "plain")
+    assert _eval(tmp_path / "evals") == _eval(tmp_path / "plain")
+
+    undo = crash_on(monkeypatch, rollout.Collector, "collect", 6)
+    with pytest.raises(KeyboardInterrupt):
+        train(cfg, tmp_path / "cut")
+    undo()
+    train(cfg, tmp_path / "cut")
+    assert _metrics(tmp_path / "cut") == rows
+
+
+@pytest.mark.parametrize("bad", ["eval.every=-5", "eval.every_episodes=0", "eval.every=1k"])
+def test_a_bad_evaluation_interval_is_refused_by_name(tiny_cfg, bad):
+    from llmhrl.errors import UserError
+
+    with pytest.raises(UserError, match=bad.split("=")[0].replace(".", r"\.")):
+        build.check(tiny_cfg(bad))

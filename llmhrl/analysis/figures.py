@@ -134,6 +134,17 @@ def curve(rows: list[dict], grid: np.ndarray, window: int = 3, min_episodes: int
     return np.where(grid > xs[-1], ys[-1], out)
 
 
+def eval_curve(rows: list[dict], grid: np.ndarray) -> np.ndarray | None:
+    """The deployed policy's success (``eval.every``: lambda 0, no prior) on ``grid``, held from
+    each evaluation to the next; NaN before the first; None for a run without them."""
+    xs = [r["env_steps"] for r in rows if r.get("eval_success") is not None]
+    if not xs:
+        return None
+    ys = np.asarray([r["eval_success"] for r in rows if r.get("eval_success") is not None], dtype=float)
+    idx = np.searchsorted(np.asarray(xs), grid, side="right") - 1
+    return np.where(idx >= 0, ys[np.clip(idx, 0, None)], np.nan)
+
+
 def band(curves: np.ndarray, reps: int = 1000, seed: int = 0):
     """Mean over seeds (rows) and its 95% bootstrap band."""
     mean = curves.mean(0)
@@ -196,6 +207,10 @@ def plot_task(runs: list[dict], task: str, prior: str, accuracy: dict | None, ou
         style = ":" if m.endswith(SKILLS_SUFFIX) else "-"
         ax.plot(grid, mean, color=_color(m), linestyle=style, label=f"{_label(m)} ({len(rs)} seed{'' if len(rs) == 1 else 's'})")
         ax.fill_between(grid, lo, hi, color=_color(m), alpha=0.2, linewidth=0)
+        evals = [c for c in (eval_curve(r["rows"], grid) for r in rs) if c is not None]
+        if len(evals) == len(rs):  # every seed evaluated during training (eval.every)
+            ax.plot(grid, np.stack(evals).mean(0), color=_color(m), linestyle="--", linewidth=0.9,
+                    label=f"{_label(m)}: deployed (lambda 0)")
     for m in FIXED_ORDER:
         rs = [r for r in runs if r["method"] == m]
         if rs:

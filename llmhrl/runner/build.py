@@ -59,9 +59,10 @@ def skill_library(cfg: DictConfig):
                       f"env=skillhack, env=uarm")
 
 
-def _whole(cfg: DictConfig, key: str, least: int, hint: str = "") -> None:
-    """A setting that must be a whole number of at least ``least``: an error that names it."""
-    value = OmegaConf.select(cfg, key)
+def _whole(cfg: DictConfig, key: str, least: int, hint: str = "", default=None) -> None:
+    """A setting that must be a whole number of at least ``least``: an error that names it
+    (``default``: the value of a config that predates the setting)."""
+    value = OmegaConf.select(cfg, key, default=default)
     if isinstance(value, bool) or not isinstance(value, int) or value < least:
         raise ConfigError(f"{key} must be a whole number >= {least}, got {value!r}{hint}")
 
@@ -69,6 +70,8 @@ def _whole(cfg: DictConfig, key: str, least: int, hint: str = "") -> None:
 def check(cfg: DictConfig) -> None:
     _whole(cfg, "seed", 0)
     _whole(cfg, "eval.episodes", 0)
+    _whole(cfg, "eval.every", 0, " (primitive steps between evaluations during training; 0: none)", 0)
+    _whole(cfg, "eval.every_episodes", 1, "", 20)
     if cfg.task.name not in TASKS:
         raise ConfigError(f"unknown task {cfg.task.name!r}; choose one of {sorted(TASKS)}")
     if cfg.task.env != cfg.env.name:
@@ -122,10 +125,11 @@ def option_env(cfg: DictConfig, shaped: bool = True) -> OptionEnv:
     return OptionEnv(env, skill_library(cfg), gamma=cfg.learner.gamma, max_decisions=max_decisions)
 
 
-def eval_envs(cfg: DictConfig) -> list[OptionEnv]:
-    """The evaluation's option envs (the task's own reward): ``eval.batch`` episodes run side by
-    side, one batched forward per step."""
-    width = max(1, min(int(cfg.eval.episodes), int(cfg.eval.get("batch", 16) or 1)))
+def eval_envs(cfg: DictConfig, episodes: int | None = None) -> list[OptionEnv]:
+    """The evaluation's option envs (the task's own reward): ``eval.batch`` of its ``episodes``
+    (default ``eval.episodes``) run side by side, one batched forward per step."""
+    n = int(cfg.eval.episodes if episodes is None else episodes)
+    width = max(1, min(n, int(cfg.eval.get("batch", 16) or 1)))
     return [option_env(cfg, shaped=False) for _ in range(width)]
 
 

@@ -220,6 +220,7 @@ def _loop(cfg, collector, learner, provider, prior_fn, gen, budget, logger, bar,
     # checkpoint_interval_s seconds: it pickles the envs and the prior's memo, which grows
     interval_s = float(OmegaConf.select(cfg, "train.checkpoint_interval_s", default=0) or 0)
     last_ckpt = time.perf_counter()
+    every = int(OmegaConf.select(cfg, "eval.every", default=0) or 0)
     while collector.env_steps < budget:
         t0 = time.perf_counter()
         steps0 = collector.env_steps
@@ -247,11 +248,15 @@ def _loop(cfg, collector, learner, provider, prior_fn, gen, budget, logger, bar,
             "steps_per_s": (collector.env_steps - steps0) / dt,
             **losses,
         }
+        if every and (collector.env_steps // every > steps0 // every or collector.env_steps >= budget):
+            row.update(periodic_eval(cfg, learner))
         with metrics_path.open("a") as f:
             f.write(json.dumps(row) + "\n")
         logger.log(row)
         shown = {"success": f"{row['train_success'] or 0:.2f}", "sps": f"{row['steps_per_s']:.0f}",
                  "lam": f"{lam:.2f}"}
+        if "eval_success" in row:
+            shown["eval"] = f"{row['eval_success']:.2f}"
         if provider is not None and provider.counts_requests and row.get("prior_live_calls"):
             # a language model that answers slowly says why the run is slow
             shown["model calls"] = row["prior_live_calls"]
@@ -262,6 +267,16 @@ def _loop(cfg, collector, learner, provider, prior_fn, gen, budget, logger, bar,
             save_checkpoint(ckpt_path, learner, collector, gen, iteration, hl_steps, episodes, provider,
                             wall_s=time.perf_counter() - t_start)
             last_ckpt = time.perf_counter()
+
+
+def periodic_eval(cfg: DictConfig, learner) -> dict:
+    """The deployed policy (lambda 0, no prior) on the final evaluation's first
+    ``eval.every_episodes`` layouts, in envs built for it, so that training (and the final
+    evaluation) do not depend on it: the ``eval_*`` columns of ``metrics.jsonl``."""
+    n = int(OmegaConf.select(cfg, "eval.every_episodes", default=20))
+    r = evaluate(build.eval_envs(cfg, n), learner, n, cfg.eval.greedy, cfg.seed)
+    return {"eval_success": r["success_rate"], "eval_return": r["mean_return"],
+            "eval_decisions": r["mean_decisions"], "eval_episodes": n}
 
 
 def _prior_metrics(collector, provider) -> dict:
