@@ -78,7 +78,59 @@ def train(ctx: typer.Context) -> None:
 
     _sigterm_is_ctrl_c()
     sys.argv = ["llmhrl train", *ctx.args]
-    main()
+    try:
+        main()
+    except SystemExit as e:
+        if e.code not in (0, None):
+            hint = unknown_setting_hint(ctx.args)
+            if hint:
+                typer.echo(hint, err=True)
+        raise
+
+
+def unknown_setting_hint(args: list[str]) -> str | None:
+    """For overrides whose key no config has (``eval.evry=5``), the settings of that name that
+    do exist. Hydra's own message suggests ``+eval.evry=5``, which would add an unused key and
+    train the defaults."""
+    import difflib
+
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    groups = config_groups()
+    pairs = [a.split("=", 1) for a in args if "=" in a and not a.startswith(("+", "~", "-"))]
+    chosen = [f"{k}={v.split(',')[0]}" for k, v in pairs if k in groups]
+    try:
+        with initialize_config_dir(str(CONF_DIR), version_base="1.3"):
+            cfg = compose("config", overrides=chosen)
+    except Exception:  # the group choices themselves do not compose: Hydra's message says why
+        return None
+    keys = {k: "" for k in _leaf_keys(OmegaConf.to_container(cfg, resolve=False))}
+    for group, options in groups.items():  # the settings of the group's other options, named by option
+        for option in options:
+            tree = OmegaConf.to_container(OmegaConf.load(CONF_DIR / group / f"{option}.yaml"))
+            for k in _leaf_keys(tree, group) if isinstance(tree, dict) else []:
+                keys.setdefault(k, f" (with {group}={option})")
+    lines = []
+    for k, _ in pairs:
+        if k in groups or k.startswith("hydra.") or OmegaConf.select(cfg, k, default=_NONE) is not _NONE:
+            continue
+        near = [m + keys[m] for m in difflib.get_close_matches(k, list(keys), n=3, cutoff=0.6)]
+        lines.append(f"Error: {k} is not a setting" + (f"; did you mean {' or '.join(near)}?" if near else "")
+                     + " (`llmhrl train --help` lists the groups; docs/reference/config.md every setting)")
+    return "\n".join(lines) or None
+
+
+_NONE = object()
+
+
+def _leaf_keys(tree, prefix: str = "") -> list[str]:
+    if not isinstance(tree, dict):
+        return [prefix]
+    out = []
+    for k, v in tree.items():
+        out += _leaf_keys(v, f"{prefix}.{k}" if prefix else str(k))
+    return out
 
 
 def _sigterm_is_ctrl_c() -> None:

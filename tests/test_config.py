@@ -47,6 +47,16 @@ def test_a_bad_setting_of_train_is_its_message_not_a_traceback(tmp_path):
     assert not (tmp_path / "checkpoint.pt").exists() and not (tmp_path / "config.yaml").exists()
 
 
+def test_a_mistyped_setting_is_answered_with_the_settings_it_may_mean(tmp_path):
+    r = run_cli("train", "env=crafter", "task=make_stone_pickaxe", "eval.evry=5", "skills.scape=2",
+                f"hydra.run.dir={tmp_path}")
+    assert r.returncode != 0 and "Traceback" not in r.stderr, r.stderr
+    assert "Error: eval.evry is not a setting; did you mean eval.every" in r.stderr, r.stderr
+    # a setting of another option of the group is named with that option
+    assert "skills.scape is not a setting; did you mean skills.escape (with skills=learned)" in r.stderr
+    assert not (tmp_path / "config.yaml").exists()
+
+
 def test_semantic_checks_name_the_fix():
     with pytest.raises(build.ConfigError, match="prior=minilm"):
         build.check(make_cfg("method=llmxhrl", "prior=none"))
@@ -57,7 +67,11 @@ def test_semantic_checks_name_the_fix():
                            ("seed=-1", "seed must be a whole number"),
                            ("seed=1.5", "seed must be a whole number"),
                            ("train.env_steps=10k", "train.env_steps must be a whole number >= 1, got '10k'"),
-                           ("eval.episodes=true", "eval.episodes must be a whole number")):
+                           ("eval.episodes=true", "eval.episodes must be a whole number"),
+                           # what Hydra's message suggests for a mistyped key: an unused key, the
+                           # defaults trained
+                           ("+eval.evry=5", r"eval.evry is not a setting of eval; did you mean eval.every\?"),
+                           ("+train.env_step=5", "did you mean train.env_steps")):
         with pytest.raises(build.ConfigError, match=says):
             build.check(make_cfg(override))
 

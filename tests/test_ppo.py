@@ -32,8 +32,11 @@ def test_ratio_is_one_on_fresh_data_with_nonzero_prior(tiny_cfg):
     assert abs(float(learner.loss_td(wrong)["max_ratio"]) - 1.0) > 1e-3
 
 
-def test_smdp_gae_matches_plain_loop(tiny_cfg):
+@pytest.mark.parametrize("bootstrap", [True, False])
+def test_smdp_gae_matches_plain_loop(tiny_cfg, bootstrap):
+    """learner.bootstrap_truncated=false: a truncation ends the episode as a termination does."""
     cfg, envs, learner, collector, prior = _setup(tiny_cfg)
+    learner.cfg.bootstrap_truncated = bootstrap
     batch = collector.collect(8, None, lam=0.0)
     T, N = batch.batch_size
     gen = torch.Generator().manual_seed(1)
@@ -54,10 +57,14 @@ def test_smdp_gae_matches_plain_loop(tiny_cfg):
             done, term = bool(batch["done"][t, n]), bool(batch["terminated"][t, n])
             nxt = float(nv[n, 0]) if t == T - 1 else float(v[t + 1, n])
             if done:
-                nxt = 0.0 if term else float(batch["next_state_value"][t, n, 0])
+                nxt = 0.0 if term or not bootstrap else float(batch["next_state_value"][t, n, 0])
             delta = float(batch["reward"][t, n]) + gamma * nxt - float(v[t, n])
             adv = delta + (0.0 if done else gamma * lm * adv)
             assert abs(adv - float(batch["advantage"][t, n, 0])) < 1e-4
+    # the truncation's own advantage: with the bootstrap, 0.37 discounted by its duration
+    step = float(batch["reward"][5, 2]) - float(v[5, 2])
+    step += g ** float(batch["duration"][5, 2]) * 0.37 if bootstrap else 0.0
+    assert abs(float(batch["advantage"][5, 2, 0]) - step) < 1e-4
 
 
 def test_lambda_schedule():

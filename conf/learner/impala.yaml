@@ -20,3 +20,6 @@ embed_dim: 8          # embedding size of every observation symbol
 word_dim: 16          # word embedding shared by goal tokens and skill descriptions
 skill_head: true      # score each skill from its description (false: one output per skill)
 head_hidden: 64       # width of the per-skill scoring MLP
+bootstrap_truncated: true  # a truncated episode (the task's decision or step limit) bootstraps from
+                     # its next state's value; false: it ends there (value 0), so a policy that
+                     # burns the limit with skills that fail at once is not valued as the state

@@ -78,7 +78,8 @@ class ImpalaLearner(PPOLearner):
         next_values = torch.where(done, batch["next_state_value"], next_values)
         vs, adv, rho = vtrace(self.cfg.gamma ** batch["duration"].float().unsqueeze(-1), log_pi,
                               batch["action_log_prob"].unsqueeze(-1), value, next_values,
-                              batch["reward"].unsqueeze(-1), done, batch["terminated"].unsqueeze(-1),
+                              batch["reward"].unsqueeze(-1), done,
+                              (batch["terminated"] if self.cfg.bootstrap_truncated else done.squeeze(-1)).unsqueeze(-1),
                               self.cfg.rho_thresh, self.cfg.c_thresh)
         batch["value_target"], batch["advantage"], batch["rho"] = vs, adv, rho
 

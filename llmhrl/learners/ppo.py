@@ -46,6 +46,7 @@ class PPOConfig:
     word_dim: int = 16
     head_hidden: int = 64
     skill_head: bool = True
+    bootstrap_truncated: bool = True
 
 
 class ObsEncoder(nn.Module):
@@ -449,7 +450,9 @@ class PPOLearner:
         next_values = torch.cat([value[1:], next_value.unsqueeze(0)], 0)
         gamma = self.cfg.gamma ** batch["duration"].float().unsqueeze(-1)
         done = batch["done"].unsqueeze(-1)
-        terminated = batch["terminated"].unsqueeze(-1)
+        # bootstrap_truncated=false: a time limit is the episode's end (what the task's limits
+        # mean when the observation does not show the time left)
+        terminated = (batch["terminated"] if self.cfg.bootstrap_truncated else batch["done"]).unsqueeze(-1)
         # The value after a reset is not the bootstrap target: cut at episode ends and
         # bootstrap truncations from the stored value of the true next state.
         next_values = torch.where(done, batch["next_state_value"], next_values)

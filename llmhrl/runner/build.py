@@ -67,7 +67,24 @@ def _whole(cfg: DictConfig, key: str, least: int, hint: str = "", default=None) 
         raise ConfigError(f"{key} must be a whole number >= {least}, got {value!r}{hint}")
 
 
+def _known_sections(cfg: DictConfig) -> None:
+    """``train`` and ``eval`` hold exactly the settings of conf/config.yaml: a key added to them
+    (``+eval.evry=5``, as Hydra suggests for a mistyped one) would be read by nothing, and the
+    run would train the defaults."""
+    import difflib
+
+    base = OmegaConf.load(Path(__file__).resolve().parents[2] / "conf" / "config.yaml")
+    for section in ("train", "eval"):
+        known = set(base[section])
+        for key in set(cfg.get(section) or {}) - known:
+            near = difflib.get_close_matches(key, sorted(known), n=2, cutoff=0.6)
+            raise ConfigError(f"{section}.{key} is not a setting of {section}"
+                              + (f"; did you mean {' or '.join(f'{section}.{n}' for n in near)}?" if near else "")
+                              + f" (its settings: {', '.join(sorted(known))})")
+
+
 def check(cfg: DictConfig) -> None:
+    _known_sections(cfg)
     _whole(cfg, "seed", 0)
     _whole(cfg, "eval.episodes", 0)
     _whole(cfg, "eval.every", 0, " (primitive steps between evaluations during training; 0: none)", 0)
