@@ -225,7 +225,14 @@ def test_killed_writer_leaves_a_readable_cache(tmp_path):
     p = subprocess.Popen([sys.executable, "-c", WRITER, str(d), "0", "1000000"])
     import time
 
-    time.sleep(4)
+    # killed while writing: once it has written some (a fixed sleep let a busy machine kill it
+    # before its imports were done)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not (d / "cache.db").exists():
+        time.sleep(0.2)
+    seen = ResponseCache(d)
+    while time.monotonic() < deadline and len(seen) <= 50:
+        time.sleep(0.2)
     p.kill()
     p.wait()
     c = ResponseCache(d)

@@ -262,9 +262,12 @@ def test_goal_cache_gives_the_uncached_logits_and_empties_when_parameters_change
     td["prior_bias"] = prior(envs) * 0.5
     torch.manual_seed(5)
     acted = learner.act(td.clone())
+    # act normalizes as logits - logsumexp; torch.log_softmax can differ from that in the last
+    # bit on some CPUs (4.8e-7 on an AMD EPYC), so the cached logits are compared the same way
+    plain = learner.logits(td)
     assert learner._goal_cache and torch.equal(
         acted["action_log_prob"],
-        torch.log_softmax(learner.logits(td), -1).gather(-1, acted["action"][:, None]).squeeze(-1))
+        (plain - plain.logsumexp(-1, keepdim=True)).gather(-1, acted["action"][:, None]).squeeze(-1))
     learner.load_state_dict(state)  # back to the parameters before the update
     assert not learner._goal_cache
 

@@ -228,13 +228,6 @@ def test_crowded_cores_are_named_before_a_run_of_several_threads():
     import subprocess
     import sys
 
-    idle = build.busy_cores(0.3)
-    spin = subprocess.Popen([sys.executable, "-c", "while True: pass"])
-    try:
-        time.sleep(0.3)
-        assert build.busy_cores(0.5) > idle + 0.5
-    finally:
-        spin.kill()
     assert build.crowded(1, cores=2, busy=5.0, machine=2) is None  # one thread spins on nobody
     assert build.crowded(2, cores=2, busy=0.1, machine=2) is None  # an idle machine
     assert build.crowded(2, cores=2, busy=0.6, machine=2) is None  # less than a core of others' work
@@ -245,6 +238,18 @@ def test_crowded_cores_are_named_before_a_run_of_several_threads():
     assert "train.torch_threads=4" in build.crowded(8, cores=8, busy=4.0, machine=8)
     # a Slurm job's 8 cores of a busy 64-core node: the node's load says nothing about them
     assert build.crowded(8, cores=8, busy=60.0, machine=64) is None
+
+    import os
+
+    idle = build.busy_cores(0.3)
+    if idle + 0.6 > (os.cpu_count() or 1):  # the cores are busy already: a spin cannot show
+        pytest.skip(f"the machine is saturated ({idle:.1f} busy cores): no core left to measure a spin on")
+    spin = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+    try:
+        time.sleep(0.3)
+        assert build.busy_cores(0.5) > idle + 0.5
+    finally:
+        spin.kill()
 
 
 def test_a_crowded_run_says_so_in_its_log(tiny_cfg, tmp_path, monkeypatch):
