@@ -75,6 +75,31 @@ def test_prior_bias_is_in_mu_so_fresh_data_has_rho_one(tiny_cfg):
     assert not torch.allclose(lp, batch["action_log_prob"].reshape(-1), atol=1e-3)
 
 
+def test_a_truncation_ends_the_episode_without_the_bootstrap(tiny_cfg):
+    """learner.bootstrap_truncated=false: V-trace's target at a truncation is its reward alone,
+    as at a termination; with the bootstrap it adds the next state's discounted value."""
+    cfg = tiny_cfg("learner=impala", "prior=simulated")
+    envs = [build.option_env(cfg) for _ in range(2)]
+    learner = build.learner(cfg, envs[0])
+    from llmhrl.learners.rollout import Collector
+
+    batch = Collector(envs, learner, envs[0].n_actions, seed=0).collect(4, None, 0.0)
+    batch["reward"][:] = 0.5
+    batch["done"][:] = False
+    batch["terminated"][:] = False
+    batch["done"][3, 0] = True  # the last step of env 0: a truncation
+    batch["next_state_value"][3, 0] = 2.0
+    targets = {}
+    for bootstrap in (True, False):
+        learner.cfg.bootstrap_truncated = bootstrap
+        b = batch.clone()
+        learner.advantages(b, torch.zeros(2, 1))
+        targets[bootstrap] = float(b["value_target"][3, 0, 0])
+    g = learner.cfg.gamma ** float(batch["duration"][3, 0])
+    assert targets[False] == pytest.approx(0.5, abs=1e-5)
+    assert targets[True] == pytest.approx(0.5 + g * 2.0, abs=1e-5)
+
+
 def _impala(tiny_cfg, out, *extra):
     cfg = tiny_cfg("learner=impala", "learner.num_actors=2", "prior=simulated", "train.env_steps=1200",
                    "train.checkpoint_every=2", *extra)
