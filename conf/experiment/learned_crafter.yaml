@@ -6,6 +6,11 @@
 defaults:
   - override /env: crafter
   - override /skills: learned
+# A truncated episode (40 decisions or 1000 primitive steps) ends at value 0: with the bootstrap,
+# a policy that spends its decisions on skills that fail at once (one step each, no risk) is valued
+# as the state it stalls in, and seed 1 of vanilla and of the real LLM drifted there and stayed
+learner:
+  bootstrap_truncated: false
 hydra:
   sweeper:
     params:
