@@ -47,6 +47,15 @@ def test_a_bad_setting_of_train_is_its_message_not_a_traceback(tmp_path):
     assert not (tmp_path / "checkpoint.pt").exists() and not (tmp_path / "config.yaml").exists()
 
 
+def test_a_task_of_another_env_is_refused_by_the_prior_commands_too():
+    # task=make_stone_pickaxe alone keeps env=minigrid: inspect once paired Crafter's task with
+    # MiniGrid's skills and crashed on an oracle sub-task the library does not have
+    r = run_cli("prior", "inspect", "task=make_stone_pickaxe", "prior=simulated", "--episodes", "1")
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    assert "task=make_stone_pickaxe belongs to env=crafter, not env=minigrid; run with env=crafter" in \
+        " ".join(r.stderr.replace("\u2502", " ").split()), r.stderr
+
+
 def test_a_mistyped_setting_is_answered_with_the_settings_it_may_mean(tmp_path):
     r = run_cli("train", "env=crafter", "task=make_stone_pickaxe", "eval.evry=5", "skills.scape=2",
                 f"hydra.run.dir={tmp_path}")

@@ -83,12 +83,9 @@ def _known_sections(cfg: DictConfig) -> None:
                               + f" (its settings: {', '.join(sorted(known))})")
 
 
-def check(cfg: DictConfig) -> None:
-    _known_sections(cfg)
-    _whole(cfg, "seed", 0)
-    _whole(cfg, "eval.episodes", 0)
-    _whole(cfg, "eval.every", 0, " (primitive steps between evaluations during training; 0: none)", 0)
-    _whole(cfg, "eval.every_episodes", 1, "", 20)
+def check_task(cfg: DictConfig) -> None:
+    """The task exists and belongs to the config's env (``task=make_stone_pickaxe`` alone would
+    otherwise pair Crafter's task with the default env's skills)."""
     if cfg.task.name not in TASKS:
         raise ConfigError(f"unknown task {cfg.task.name!r}; choose one of {sorted(TASKS)}")
     if cfg.task.env != cfg.env.name:
@@ -96,6 +93,15 @@ def check(cfg: DictConfig) -> None:
             f"task={cfg.task.name} belongs to env={cfg.task.env}, not env={cfg.env.name}; "
             f"run with env={cfg.task.env}"
         )
+
+
+def check(cfg: DictConfig) -> None:
+    _known_sections(cfg)
+    _whole(cfg, "seed", 0)
+    _whole(cfg, "eval.episodes", 0)
+    _whole(cfg, "eval.every", 0, " (primitive steps between evaluations during training; 0: none)", 0)
+    _whole(cfg, "eval.every_episodes", 1, "", 20)
+    check_task(cfg)
     if cfg.learner.name == "qlearning":
         _whole(cfg, "train.episodes", 1, ": learner=qlearning is budgeted in episodes; the uArm "
                "tasks set it, e.g. task=swap_blocks")
@@ -131,6 +137,7 @@ def check(cfg: DictConfig) -> None:
 def option_env(cfg: DictConfig, shaped: bool = True) -> OptionEnv:
     """The option env of the config's task; with the shaped baseline's sub-task rewards during
     training (``shaped=False`` for evaluation, which scores the task's own reward)."""
+    check_task(cfg)  # every command that builds one (train, prior inspect, skill probes)
     max_decisions = cfg.task.get("max_decisions") or cfg.env.max_decisions  # a task may need more
     game = cfg.env.get("game")  # the env family's game knobs (Crafter's easier variant)
     env = make_task(cfg.task.name, **(OmegaConf.to_container(game, resolve=True) if game is not None else {}))
