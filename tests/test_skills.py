@@ -81,3 +81,20 @@ def test_descriptions_follow_the_paper():
     for s in ("pick:green:key", "unlock:green:door", "goto:blue:box", "open:red:box", "drop"):
         assert s in d
     assert len(d) == len(set(d))
+
+
+def test_the_time_observation_counts_the_episode_limits_down():
+    plain, timed = _env(), OptionEnv(make_task("unlock_reach"), minigrid_skills(), max_decisions=5, time_obs=True)
+    assert "time" not in plain.observation_spec() and "time" not in plain.reset(seed=0)[0]
+    assert timed.observation_spec()["time"] == ((2,), 6)
+    timed.TIME_STEP_BUCKET = 2  # small enough that a few skills' steps show in the count
+    obs, _ = timed.reset(seed=0)
+    assert obs["time"].tolist() == [5, 0]
+    steps, drop = 0, timed.library.index["drop"]
+    goto = next(i for i, d in enumerate(timed.library.descriptions) if d.startswith("goto:"))
+    for left in (4, 3, 2, 1, 0):
+        obs, _, term, trunc, info = timed.step(goto if left % 2 else drop)
+        steps += info["duration"]
+        assert obs["time"].tolist() == [left, min(5, steps // 2)]
+    assert trunc and not term and steps >= 4
+    assert timed.reset(seed=1)[0]["time"].tolist() == [5, 0]  # a new episode starts the count again

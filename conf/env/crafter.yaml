@@ -3,6 +3,7 @@
 name: crafter
 skill_budget: 120     # primitive steps a skill may take before it reports "budget"
 max_decisions: 40     # high-level decisions per episode before truncation
+time_obs: false       # the high level also observes [decisions left, primitive steps so far // 100]
 game:                 # keyword arguments of the task env (llmhrl/envs/crafter/tasks.py)
   area: 64            # world size (crafter's own: 64)
   length: 1000        # primitive steps per episode

@@ -2,6 +2,7 @@
 name: minigrid
 skill_budget: 64      # primitive steps a skill may take before it reports "budget"
 max_decisions: 24     # high-level decisions per episode before truncation
+time_obs: false       # the high level also observes [decisions left, primitive steps so far // 100]
 
 # The LLM prompt of this environment (paper Appendix "MiniGrid Prompts"). {skills} is filled
 # with the first few skill descriptions of the library.

@@ -3,6 +3,7 @@
 name: skillhack
 skill_budget: 40      # keystrokes a skill may take before it reports "budget"
 max_decisions: 12     # high-level decisions per episode before truncation
+time_obs: false       # the high level also observes [decisions left, primitive steps so far // 100]
 game:                 # keyword arguments of the task env (llmhrl/envs/skillhack/tasks.py)
   max_steps: 300      # keystrokes per episode (MiniHack's max_episode_steps)
 

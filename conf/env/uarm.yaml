@@ -3,6 +3,7 @@
 name: uarm
 skill_budget: 4       # primitive arm motions a skill may take
 max_decisions: 20     # high-level decisions per episode before truncation
+time_obs: false       # the high level also observes [decisions left, primitive steps so far // 100]
 game:                 # keyword arguments of the task env (llmhrl/envs/uarm/blocks.py)
   tray_zone: 2        # zone C holds the tray (DeskCleanUp)
   max_steps: 60       # primitive motions per episode

@@ -146,7 +146,8 @@ def option_env(cfg: DictConfig, shaped: bool = True) -> OptionEnv:
         from llmhrl.envs.shaping import SubtaskShaping
 
         env = SubtaskShaping(env, bonus)
-    return OptionEnv(env, skill_library(cfg), gamma=cfg.learner.gamma, max_decisions=max_decisions)
+    return OptionEnv(env, skill_library(cfg), gamma=cfg.learner.gamma, max_decisions=max_decisions,
+                     time_obs=bool(cfg.env.get("time_obs", False)))
 
 
 def eval_envs(cfg: DictConfig, episodes: int | None = None) -> list[OptionEnv]:

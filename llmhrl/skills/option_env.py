@@ -27,7 +27,16 @@ def format_traj(descriptions) -> str:
 
 
 class OptionEnv:
-    """Semi-MDP over a skill library; counts primitive environment steps."""
+    """Semi-MDP over a skill library; counts primitive environment steps.
+
+    ``time_obs`` adds the observation ``time``: [decisions left, primitive steps of this episode
+    // 100 (capped)], so that a value function can tell a state with its limits near from the
+    same state early on (a time limit that is part of the task; Pardo et al. 2018).
+    """
+
+    time_obs = False  # (class defaults: option envs pickled in older checkpoints lack them)
+    episode_steps = 0
+    TIME_STEP_BUCKET = 100
 
     def __init__(
         self,
@@ -36,8 +45,10 @@ class OptionEnv:
         gamma: float = 0.99,
         max_decisions: int = 32,
         traj_len: int = 2,
+        time_obs: bool = False,
     ):
         self.env, self.library = env, library
+        self.time_obs = bool(time_obs)
         self.gamma, self.max_decisions, self.traj_len = gamma, max_decisions, traj_len
         self.env_steps = 0  # primitive steps over the env's lifetime: the figures' x-axis
         self.traj: list[int] = []
@@ -104,13 +115,19 @@ class OptionEnv:
             else:
                 spec[key] = (space.shape, int(np.max(space.nvec)))
         spec["last_skills"] = ((self.traj_len,), self.n_actions + 1)
+        if self.time_obs:
+            spec["time"] = ((2,), self.max_decisions + 1)
         return spec
 
     def _observe(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         last = np.full(self.traj_len, self.n_actions, dtype=np.int64)
         if self.traj:
             last[-len(self.traj) :] = self.traj
-        return {**obs, "last_skills": last}
+        if not self.time_obs:
+            return {**obs, "last_skills": last}
+        time = np.array([max(0, self.max_decisions - self.decisions),
+                         min(self.max_decisions, self.episode_steps // self.TIME_STEP_BUCKET)], dtype=np.int64)
+        return {**obs, "last_skills": last, "time": time}
 
     def _run(self, skill, env):
         """Run ``skill`` to its end; returns (discounted reward, duration, term, trunc, status)."""
@@ -141,7 +158,7 @@ class OptionEnv:
 
     def reset(self, seed: int | None = None) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         obs, info = self.env.reset(seed=seed)
-        self.traj, self.traj_words, self.decisions = [], [], 0
+        self.traj, self.traj_words, self.decisions, self.episode_steps = [], [], 0, 0
         self._obs = obs
         return self._observe(obs), {"goal": self.goal, "l_traj": ""}
 
@@ -159,6 +176,7 @@ class OptionEnv:
         if lazy:
             self._obs = env.observe()
         self.env_steps += k
+        self.episode_steps += k
         self.decisions += 1
         if status is SkillStatus.SUCCESS:
             self.traj = (self.traj + [int(action)])[-self.traj_len :]
