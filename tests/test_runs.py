@@ -298,3 +298,19 @@ def test_a_bad_evaluation_interval_is_refused_by_name(tiny_cfg, bad):
 
     with pytest.raises(UserError, match=bad.split("=")[0].replace(".", r"\.")):
         build.check(tiny_cfg(bad))
+
+
+def test_a_run_with_the_time_observation_feeds_it_to_the_learner(tiny_cfg, tmp_path):
+    # env.time_obs was tested on the option env; here a whole run: the learner embeds `time`,
+    # the run differs from one without it, and its evaluation runs with it too
+    plain, timed = tiny_cfg("prior=simulated"), tiny_cfg("prior=simulated", "env.time_obs=true")
+    train(plain, tmp_path / "plain")
+    train(timed, tmp_path / "timed")
+
+    def embedded(d):
+        common = torch.load(d / "checkpoint.pt", weights_only=False)["learner"]["common"]
+        return any(k.endswith("encoder.embeds.time.weight") for k in common)
+
+    assert embedded(tmp_path / "timed") and not embedded(tmp_path / "plain")
+    assert _metrics(tmp_path / "timed") != _metrics(tmp_path / "plain")
+    assert "success_rate" in _eval_raw(tmp_path / "timed")
