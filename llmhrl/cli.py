@@ -213,7 +213,7 @@ def _cfg(overrides):
 
     cfg = compose_cfg(overrides or [])
     if cfg.prior.name == "none":
-        raise typer.BadParameter("choose a prior, e.g. prior=local prior.model=NAME")
+        raise ConfigError("choose a prior, e.g. prior=smollm, or prior=local prior.model=NAME")
     return cfg, ConfigError
 
 
@@ -239,7 +239,9 @@ def prior_warm(
     cfg, ConfigError = _cfg(overrides)
     try:
         info = prior_tools.plan(cfg, scope, max_goals or None)
-    except (ConfigError, ValueError) as e:
+    except ConfigError:
+        raise  # a config error reads as train's: "Error: ...", exit status 2
+    except ValueError as e:
         raise typer.BadParameter(str(e)) from None
     provider = info.pop("provider")
     cost = "unknown (no price for this model)" if info["cost_usd_est"] is None else f"${info['cost_usd_est']:.2f}"
@@ -252,10 +254,7 @@ def prior_warm(
         typer.echo(f"cache: {provider.cache.directory}")
     if dry_run:
         return
-    try:
-        result = prior_tools.warm(cfg, scope, max_goals or None)
-    except ConfigError as e:
-        raise typer.BadParameter(str(e)) from None
+    result = prior_tools.warm(cfg, scope, max_goals or None)
     typer.echo(json.dumps(result, indent=2))
 
 
@@ -303,11 +302,8 @@ def prior_inspect(
     precision and recall of its "Yes" against the right next skill."""
     from llmhrl.runner import prior_tools
 
-    cfg, ConfigError = _cfg(overrides)
-    try:
-        result = prior_tools.inspect(cfg, episodes)
-    except ConfigError as e:
-        raise typer.BadParameter(str(e)) from None
+    cfg, _ = _cfg(overrides)
+    result = prior_tools.inspect(cfg, episodes)
     table = result.pop("table")
     if show:
         typer.echo("| so far | right next skill | F(right) | answered Yes |")
@@ -424,15 +420,11 @@ app.add_typer(skills_app, name="skills")
 
 
 def _skills_cfg(overrides):
-    from llmhrl.runner.build import ConfigError
     from llmhrl.runner.pretrain import check
     from llmhrl.runner.prior_tools import compose_cfg
 
     cfg = compose_cfg(["skills=learned", *(overrides or [])])
-    try:
-        types = check(cfg)
-    except ConfigError as e:
-        raise typer.BadParameter(str(e)) from None
+    types = check(cfg)
     return cfg, types
 
 
@@ -450,13 +442,8 @@ def skills_pretrain(
     from llmhrl.runner.pretrain import settings, pretrain_all
     from llmhrl.runner.pretrain import ship as ship_weights
 
-    from llmhrl.runner.build import ConfigError
-
     cfg, _ = _skills_cfg(overrides)
-    try:
-        metas = pretrain_all(cfg, progress=progress)
-    except ConfigError as e:
-        raise typer.BadParameter(str(e)) from None
+    metas = pretrain_all(cfg, progress=progress)
     typer.echo("| skill type | steps | wall s | learned success | planner success |")
     typer.echo("|---|---|---|---|---|")
     for t, m in metas.items():

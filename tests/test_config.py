@@ -52,8 +52,12 @@ def test_a_task_of_another_env_is_refused_by_the_prior_commands_too():
     # MiniGrid's skills and crashed on an oracle sub-task the library does not have
     r = run_cli("prior", "inspect", "task=make_stone_pickaxe", "prior=simulated", "--episodes", "1")
     assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
-    assert "task=make_stone_pickaxe belongs to env=crafter, not env=minigrid; run with env=crafter" in \
-        " ".join(r.stderr.replace("\u2502", " ").split()), r.stderr
+    # the same one line as train's, not Click's boxed "Invalid value" usage panel
+    assert "Error: task=make_stone_pickaxe belongs to env=crafter, not env=minigrid; run with " \
+        "env=crafter\n" in r.stderr, r.stderr
+    assert "Invalid value" not in r.stderr and "Usage:" not in r.stderr, r.stderr
+    r = run_cli("prior", "inspect", "prior=none")
+    assert r.returncode == 2 and "Error: choose a prior, e.g. prior=smollm" in r.stderr, r.stderr
 
 
 def test_a_mistyped_setting_is_answered_with_the_settings_it_may_mean(tmp_path):
