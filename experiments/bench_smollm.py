@@ -25,7 +25,7 @@ from llmhrl.envs import task_env
 from llmhrl.priors.base import PriorQuery
 from llmhrl.priors.smollm import Scorer, load, shipped_model
 from llmhrl.runner import build
-from llmhrl.runner.train import CONF_DIR
+from llmhrl.runner.conf import CONF_DIR
 
 
 def decisions(task: str, n: int):

@@ -13,7 +13,9 @@ from pathlib import Path
 
 import typer
 
-CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
+from llmhrl.runner import conf
+
+CONF_DIR = Path(conf.CONF_DIR)
 
 
 def config_groups() -> dict[str, list[str]]:

@@ -8,7 +8,7 @@ import pytest
 import torch
 from hydra import compose, initialize_config_dir
 
-from llmhrl.runner.train import CONF_DIR
+from llmhrl.runner.conf import CONF_DIR
 
 os.environ.setdefault("WANDB_MODE", "disabled")
 # One thread per test process: `make test` runs two workers on a two-core machine, and a worker's

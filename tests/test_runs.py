@@ -211,7 +211,7 @@ def test_eval_json_names_the_code_the_process_loaded(tiny_cfg, tmp_path, monkeyp
     """A run that outlives a commit (or resumes across one) records the version its process
     loaded, not the checkout's HEAD when it finishes."""
     from llmhrl import provenance
-    from llmhrl.runner import train as train_mod
+    from llmhrl.runner import rundir
 
     provenance.code_version.cache_clear()
     monkeypatch.setattr(provenance.subprocess, "run", lambda *a, **k: type(
@@ -219,8 +219,8 @@ def test_eval_json_names_the_code_the_process_loaded(tiny_cfg, tmp_path, monkeyp
     assert provenance.code_version() == "0000000"  # the HEAD now, after a commit
     result = train(tiny_cfg("method=oracle", "eval.episodes=1"), tmp_path)
     provenance.code_version.cache_clear()
-    assert result["code_version"] == train_mod.LOADED_VERSION != "0000000"
-    assert json.loads((tmp_path / "eval.json").read_text())["code_version"] == train_mod.LOADED_VERSION
+    assert result["code_version"] == rundir.LOADED_VERSION != "0000000"
+    assert json.loads((tmp_path / "eval.json").read_text())["code_version"] == rundir.LOADED_VERSION
 
 
 def test_crowded_cores_are_named_before_a_run_of_several_threads():

@@ -123,7 +123,8 @@ def bench_learners(task: str, steps: int = 20000, seed: int = 0) -> dict:
     from hydra import compose, initialize_config_dir
 
     from llmhrl.envs import task_env
-    from llmhrl.runner.train import CONF_DIR, train
+    from llmhrl.runner.conf import CONF_DIR
+    from llmhrl.runner.train import train
 
     out = {"task": task, "steps": steps}
     for name in ("ppo", "impala"):

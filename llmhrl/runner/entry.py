@@ -5,14 +5,11 @@ the learners are imported by the job that trains (in a sweep, by each worker), n
 from __future__ import annotations
 
 import json
-from pathlib import Path
-
 import hydra
 from omegaconf import DictConfig
 
 from llmhrl.runner import resolvers  # noqa: F401  (the config's resolvers, needed to compose it)
-
-CONF_DIR = str(Path(__file__).resolve().parents[2] / "conf")
+from llmhrl.runner.conf import CONF_DIR
 
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="config")

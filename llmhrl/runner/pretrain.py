@@ -34,7 +34,8 @@ from llmhrl.learners.rollout import Collector
 from llmhrl.provenance import code_version
 from llmhrl.runner import build
 from llmhrl.runner.progress import Progress
-from llmhrl.runner.train import restore, save_checkpoint, trim_metrics
+from llmhrl.runner.rundir import trim_metrics
+from llmhrl.runner.train import restore, save_checkpoint
 from llmhrl.skills.base import SkillStatus, run_skill
 from llmhrl.skills.learned import SKILL_TYPES, FrozenPolicy, SubtaskEnv, obs_spec, skill_types
 

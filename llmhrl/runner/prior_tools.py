@@ -16,7 +16,7 @@ from llmhrl.priors.base import PriorQuery
 from llmhrl.runner import build
 from llmhrl.runner.progress import track
 from llmhrl.skills.option_env import format_traj
-from llmhrl.runner.train import CONF_DIR
+from llmhrl.runner.conf import CONF_DIR
 
 
 def compose_cfg(overrides: Sequence[str]) -> DictConfig:

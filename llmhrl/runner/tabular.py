@@ -22,7 +22,7 @@ from llmhrl.runner import build
 from llmhrl.runner.evaluate import run_episodes
 from llmhrl.runner.loggers import make_logger
 from llmhrl.runner.progress import track
-from llmhrl.runner.train import run_name, save_atomic, trim_metrics, write_eval
+from llmhrl.runner.rundir import run_name, save_atomic, trim_metrics, write_eval
 
 
 def make_learner(cfg: DictConfig, n_actions: int) -> TabularQ:

@@ -21,18 +21,13 @@ from omegaconf import DictConfig, OmegaConf
 from llmhrl.errors import CheckpointMismatch
 from llmhrl.learners.schedules import lambda_at
 from llmhrl.priors.llm import PriorUnavailable
-from llmhrl.provenance import code_version
 from llmhrl.runner import build, resolvers  # noqa: F401  (config resolvers)
-from llmhrl.runner.entry import CONF_DIR  # noqa: F401  (re-exported: tests and tools compose with it)
+from llmhrl.runner.conf import CONF_DIR  # noqa: F401  (re-exported: tests and tools compose with it)
 from llmhrl.runner.evaluate import evaluate, evaluate_fixed
 from llmhrl.runner.loggers import make_logger
 from llmhrl.runner.progress import Progress
+from llmhrl.runner.rundir import LOADED_VERSION, run_name, save_atomic, trim_metrics, write_eval  # noqa: F401
 from llmhrl.runner.runlog import RunLog
-
-
-# the checkout's version when this process loaded llmhrl's code: what eval.json records (a run
-# that resumes or outlives later commits ran this code, not the HEAD at its end)
-LOADED_VERSION = code_version()
 
 
 def run_dir() -> Path:
@@ -150,11 +145,6 @@ def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
     return _ended(log, result)
 
 
-def run_name(cfg: DictConfig) -> str:
-    """How the console and the log name a run: task/method/prior/s<seed>, the prior as the sweep
-    directories name it (``none``, ``simulated0.1``)."""
-    prior = resolvers.prior_tag(cfg.prior.name, OmegaConf.select(cfg, "prior.error_rate"), cfg.method.use_prior)
-    return f"{cfg.task.name}/{cfg.method.name}/{prior}/s{cfg.seed}"
 
 
 def _prior_name(provider) -> str:
@@ -196,19 +186,6 @@ def run_fixed(cfg: DictConfig, out: Path) -> dict:
     return write_eval(out, cfg, result, provider, 0, t0)
 
 
-def write_eval(out: Path, cfg: DictConfig, result: dict, provider, env_steps: int, t0: float) -> dict:
-    """Add what the run was (task, method, seed, the prior it trained with) to an evaluation
-    and write it as ``eval.json``: the file that marks a run finished."""
-    result.update({
-        "task": cfg.task.name, "method": cfg.method.name, "seed": int(cfg.seed),
-        "skills": OmegaConf.select(cfg, "skills.name", default="planner"),
-        "train_env_steps": env_steps, "train_prior": provider.name if provider else None,
-        "train_prior_is_language_model": provider.is_language_model if provider else None,
-        "train_wall_s": time.perf_counter() - t0,
-        "code_version": LOADED_VERSION,
-    })
-    (out / "eval.json").write_text(json.dumps(result, indent=2))
-    return result
 
 
 def _loop(cfg, collector, learner, provider, prior_fn, gen, budget, logger, bar, metrics_path,
@@ -313,20 +290,3 @@ def restore(path: Path, learner, gen: torch.Generator):
     gen.set_state(state["gen"])
     torch.set_rng_state(state["torch_rng"])
     return collector, state
-
-
-def save_atomic(state: dict, path: Path) -> None:
-    """``torch.save`` through a temporary file: a killed process never leaves a half-written
-    checkpoint."""
-    tmp = path.with_suffix(".tmp")
-    torch.save(state, tmp)
-    tmp.replace(path)
-
-
-def trim_metrics(path: Path, keep: int) -> None:
-    """Keep the first ``keep`` lines of a run's metrics (those of its checkpoint; none when it
-    starts afresh), so a resumed run appends where its checkpoint left off."""
-    if not path.exists():
-        return
-    lines = path.read_text().splitlines()[:keep]
-    path.write_text("".join(line + "\n" for line in lines))
