@@ -62,6 +62,7 @@ app = _App(
     + _groups_help(),
     no_args_is_help=True,
     add_completion=False,
+    rich_markup_mode="markdown",  # a docstring's lines join into paragraphs, as they read in the code
 )
 
 
@@ -206,7 +207,7 @@ prior_app = typer.Typer(help="Language-model priors: warm the cache, export/impo
                         "(e.g. task=unlock_reach prior=local prior.model=NAME).",
                         no_args_is_help=True)
 app.add_typer(prior_app, name="prior")
-_OVERRIDES = typer.Argument(None, help="Hydra overrides: task=... prior=... prior.<field>=...")
+_OVERRIDES = typer.Argument(None, help="Hydra overrides: task=... prior=... prior.FIELD=...")
 
 
 def _cfg(overrides):

@@ -97,6 +97,21 @@ def test_help_lists_groups():
     assert "key_corridor_v1" in hydra_help and "llmxhrl" in hydra_help
 
 
+def test_help_joins_a_docstrings_lines_and_keeps_its_words():
+    """A command's docstring reads as one paragraph in ``--help`` (Rich's default mode broke it
+    where the source line ended), and markdown mode drops no word of it."""
+    import os
+    import subprocess
+    import sys
+
+    def wide(*args):
+        return subprocess.run([sys.executable, "-m", "llmhrl.cli", *args], capture_output=True, text=True,
+                              timeout=300, env={**os.environ, "COLUMNS": "250"}).stdout
+
+    assert "95% bootstrap band; oracle and saycan as lines) and a markdown table per task" in wide("--help")
+    assert "Hydra overrides: task=... prior=... prior.FIELD=..." in wide("prior", "inspect", "--help")
+
+
 def test_help_keeps_the_brackets_of_list_overrides():
     """Rich reads ``[goto]`` as markup and drops it unless escaped: the help shows the override whole."""
     assert "skills.pretrain.types=[goto]" in run_cli("skills", "pretrain", "--help").stdout.replace("\n", " ")
