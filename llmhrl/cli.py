@@ -176,7 +176,7 @@ def summary(
     roots: list[Path] = typer.Argument(..., help="run directories, or sweep directories holding runs"),
 ) -> None:
     """Table of runs: prior, eval success, primitive steps to 90% training success, wall time."""
-    from llmhrl.analysis.summary import find_runs, summarize
+    from llmhrl.analysis.summary import find_runs, progress, summarize
 
     runs = []
     for root in roots:
@@ -195,8 +195,7 @@ def summary(
         ev = r["eval_success"]
         ev = f"{ev:.2f}" if isinstance(ev, (int, float)) else ev  # 1.00 beside 0.94, not 1.0
         if not r["finished"]:  # training, or stopped before its evaluation (it resumes)
-            ev = f"not evaluated ({r['train_env_steps']:,} of {r['budget']:,} steps)" if r["budget"] \
-                else "not evaluated"
+            ev = progress(r)
         s90 = "-" if r["steps_to_90"] is None else r["steps_to_90"]  # as the results pages write them
         typer.echo(f"| {r['task']} | {r['method']} | {r['prior'] or 'none'} | {r['seed']} | {ev} "
                    f"| {s90} | {r['train_env_steps']} | {wall} |")
@@ -367,6 +366,7 @@ def plot(
     out = out or Path("figures") / sweep_dirs[0].name
     for p in make_figures(sweep_dirs, out, _accuracy_fn(out, episodes) if accuracy else None, task or None):
         typer.echo(str(p))
+    _say_unfinished(sweep_dirs, task)
 
 
 @app.command()
@@ -393,11 +393,25 @@ def results(
         typer.echo(str(results_page(sweep_dirs, out, command=command, made_by=made_by, name=page,
                                     tasks=task or None,
                                     accuracy_fn=_accuracy_fn(out / page, episodes) if accuracy else None)))
+        _say_unfinished(sweep_dirs, task)
         return
     for d in sweep_dirs:
         fn = _accuracy_fn(out / d.name, episodes) if accuracy else None
         typer.echo(str(results_page(d, out, command=f"llmhrl results {d} --out {out}", made_by=made_by,
                                     accuracy_fn=fn, tasks=task or None)))
+        _say_unfinished([d], task)
+
+
+def _say_unfinished(sweep_dirs, task) -> None:
+    """On stderr: the runs that no figure or table counts because they have not finished."""
+    from llmhrl.analysis.summary import progress, unfinished_runs
+
+    left = unfinished_runs(sweep_dirs, task or None)
+    if left:
+        typer.echo(f"left out: {len(left)} run(s) not finished (no eval.json; the same train command "
+                   f"resumes them):", err=True)
+        for r in left:
+            typer.echo(f"  {r['name']}: {progress(r)}", err=True)
 
 
 @app.command()

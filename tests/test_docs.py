@@ -82,10 +82,26 @@ def test_results_page_numbers_are_the_runs_eval_json(tmp_path):
         assert ev["code_version"]  # every run records the code that trained it
     assert list((tmp_path / "docs" / "sweep").rglob("*.png"))  # the figure beside the page
     assert "](sweep/" in text  # and the page shows it
+    assert "Not finished" not in text and "more not finished" not in text
 
-    # one page over several directories (here a copy of one run as seed 7), and a task filter
+    # a run still training (no eval.json) is in no table, and the page and the command say so
     import shutil
 
+    partial = tmp_path / "partial"
+    shutil.copytree(sweep, partial)
+    stopped = next(partial.glob("*vanilla*seed1"))
+    (stopped / "eval.json").unlink()
+    steps = json.loads((stopped / "metrics.jsonl").read_text().splitlines()[-1])["env_steps"]
+    text = results_page(partial, tmp_path / "docs", command="c").read_text()
+    assert "from 3 runs in" in text and "(1 more not finished, in no table or figure" in text
+    done, left = text.split("## Not finished", 1)
+    assert f"`{stopped.name}`" not in done and f"`{stopped.name}`" in left
+    assert f"not evaluated ({steps:,} of 1,500 steps)" in left  # TINY's train.env_steps
+    r = run_cli("results", str(partial), "--no-accuracy", "--out", str(tmp_path / "docs"))
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "left out: 1 run(s) not finished" in r.stderr and stopped.name in r.stderr, r.stderr
+
+    # one page over several directories (here a copy of one run as seed 7), and a task filter
     other = tmp_path / "other" / "vanilla_seed7"
     shutil.copytree(next(sweep.glob("*vanilla*seed1")), other)
     ev = json.loads((other / "eval.json").read_text())

@@ -66,3 +66,28 @@ def find_runs(root: Path) -> list[Path]:
     root = Path(root)
     found = {p.parent for p in root.rglob("metrics.jsonl")} | {p.parent for p in root.rglob("eval.json")}
     return sorted(found)
+
+
+def progress(r: dict) -> str:
+    """How far an unfinished run got, from its :func:`summarize` line."""
+    return (f"not evaluated ({r['train_env_steps']:,} of {r['budget']:,} steps)" if r["budget"]
+            else "not evaluated")
+
+
+def unfinished_runs(roots, tasks=None) -> list[dict]:
+    """:func:`summarize` of every run under ``roots`` (a directory or several) that has no
+    eval.json: still training, or stopped before its evaluation (the same command resumes it);
+    only those of ``tasks`` where given. Each has ``name``, its path under its root."""
+    roots = [Path(roots)] if isinstance(roots, (str, Path)) else [Path(r) for r in roots]
+    out, seen = [], set()
+    for root in roots:
+        for d in find_runs(root):
+            if (d / "eval.json").exists() or d.resolve() in seen:
+                continue
+            seen.add(d.resolve())
+            r = summarize(d)
+            if tasks and r["task"] not in tasks:
+                continue
+            rel = d.relative_to(root).as_posix() if d != root else d.name
+            out.append({**r, "name": rel if len(roots) == 1 else f"{root.name}/{rel}"})
+    return out
