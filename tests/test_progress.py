@@ -60,3 +60,27 @@ def test_log_gets_the_plain_lines_under_a_bar_and_when_disabled():
         assert 19 <= len(lines) <= 21 and lines[-1].startswith(": 1000/1000 steps (100%), success 0.5")
         assert all("\r" not in line for line in lines)
     assert stream.getvalue() == ""  # disabled: the stream still gets nothing
+
+
+def test_the_eta_is_at_the_recent_pace_not_the_average(monkeypatch):
+    """A run that slows tenfold (a language-model prior starting to ask) shows the eta of its pace
+    over the last 10 minutes; its average since the start would promise it far too soon."""
+    import llmhrl.runner.progress as progress
+
+    clock = {"t": 0.0}
+    monkeypatch.setattr(progress.time, "monotonic", lambda: clock["t"])
+    out = io.StringIO()
+    p = Progress(1_000_000, stream=out, every_s=60, every_frac=1.0)
+    n = 0
+    for _ in range(60):  # an hour at 100 steps/s
+        clock["t"] += 60
+        n += 6000
+        p.update_to(n)
+    for _ in range(30):  # then half an hour at 10 steps/s
+        clock["t"] += 60
+        n += 600
+        p.update_to(n)
+    last = out.getvalue().splitlines()[-1]
+    left = (1_000_000 - n) / 10  # seconds at the pace of the last 10 minutes: 62,200 s
+    assert last.endswith(f"eta {progress._dur(left)}"), last
+    assert progress._dur(left) == "17h16m"  # the average since the start (70 steps/s) would say 2h28m

@@ -7,12 +7,18 @@ CI) that is thousands of carriage-return frames per run. Where the stream is not
 the end: a 150k-step run writes about 20-40 lines. ``log`` (a callable) receives those plain
 lines too, whether or not anything is shown: a run's ``train.log`` gets them under a bar and with
 ``train.progress=false``.
+
+A plain line's eta is the work left at the rate of the last ``eta_window_s`` seconds (10 minutes by
+default; since the start where that is shorter), not the run's average: a run whose pace
+changes (a language-model prior that starts asking once the shipped answers run out, at a tenth
+of the earlier pace) shows when it will end at the pace it has now.
 """
 
 from __future__ import annotations
 
 import sys
 import time
+from collections import deque
 from collections.abc import Iterable, Iterator
 
 
@@ -24,7 +30,7 @@ class Progress:
 
     def __init__(self, total: int, initial: int = 0, unit: str = "step", desc: str = "",
                  enabled: bool = True, bar: bool | None = None, every_frac: float = 0.05,
-                 every_s: float = 30.0, stream=None, log=None):
+                 every_s: float = 30.0, stream=None, log=None, eta_window_s: float = 600.0):
         self.total, self.n, self.unit, self.desc = int(total), int(initial), unit, desc
         self.stream = stream if stream is not None else sys.stderr
         self.enabled, self.log = bool(enabled), log
@@ -33,7 +39,9 @@ class Progress:
         self._tqdm = None
         self._closed = False
         self._t0 = self._last_t = time.monotonic()
-        self._n0 = self._last_n = self.n
+        self._last_n = self.n
+        self.eta_window_s = float(eta_window_s)
+        self._recent: deque[tuple[float, int]] = deque([(self._t0, self.n)])  # (time, n), the eta's window
         if not self.enabled:
             return
         if bar is None:
@@ -56,6 +64,9 @@ class Progress:
         if not self._plain and self.log is None:
             return
         now = time.monotonic()
+        self._recent.append((now, n))
+        while len(self._recent) > 2 and now - self._recent[1][0] >= self.eta_window_s:
+            self._recent.popleft()  # the oldest kept sample is the last one at least a window back
         step = max(1, int(self.total * self.every_frac))
         if n // step > self._last_n // step or now - self._last_t >= self.every_s:
             self._line(now)
@@ -63,7 +74,8 @@ class Progress:
     def _line(self, now: float) -> None:
         pct = 100.0 * self.n / self.total if self.total else 100.0
         elapsed = now - self._t0
-        rate = (self.n - self._n0) / elapsed if elapsed > 0 else 0.0
+        t_old, n_old = self._recent[0]
+        rate = (self.n - n_old) / (now - t_old) if now > t_old else 0.0
         eta = (self.total - self.n) / rate if rate > 0 else None
         extra = "".join(f", {k} {v}" for k, v in self.postfix.items())
         eta_s = f", eta {_dur(eta)}" if eta is not None and self.n < self.total else ""
