@@ -96,10 +96,20 @@ def test_results_page_numbers_are_the_runs_eval_json(tmp_path):
     assert "from 3 runs in" in text and "(1 more not finished, in no table or figure" in text
     done, left = text.split("## Not finished", 1)
     assert f"`{stopped.name}`" not in done and f"`{stopped.name}`" in left
-    assert f"not evaluated ({steps:,} of 1,500 steps)" in left  # TINY's train.env_steps
+    assert f"not evaluated ({steps:,} of 1,500 steps; stopped, last iteration " in left  # TINY's budget
     r = run_cli("results", str(partial), "--no-accuracy", "--out", str(tmp_path / "docs"))
     assert r.returncode == 0, r.stderr[-3000:]
     assert "left out: 1 run(s) not finished" in r.stderr and stopped.name in r.stderr, r.stderr
+    # while a process holds the run's lock (train holds it as it works there), it is training now
+    import fcntl
+
+    from llmhrl.analysis.summary import progress, summarize
+
+    with (stopped / ".lock").open("a") as held:
+        fcntl.flock(held, fcntl.LOCK_EX)
+        r = run_cli("summary", str(partial))
+    assert f"not evaluated ({steps:,} of 1,500 steps; training now, last iteration " in r.stdout, r.stdout
+    assert "; stopped" in progress(summarize(stopped))  # the lock released
 
     # one page over several directories (here a copy of one run as seed 7), and a task filter
     other = tmp_path / "other" / "vanilla_seed7"

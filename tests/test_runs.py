@@ -82,7 +82,8 @@ def test_interrupted_run_resumes_to_the_same_result(tiny_cfg, tmp_path, monkeypa
     from llmhrl.cli import app
 
     table = CliRunner().invoke(app, ["summary", str(tmp_path / "cut")]).output
-    assert "not evaluated (" in table and "of 3,000 steps)" in table and "None" not in table
+    assert "not evaluated (" in table and "of 3,000 steps; stopped, last iteration " in table
+    assert "None" not in table
     for bad, says in ((tmp_path / "nowhere", "is not a directory"), (tmp_path / "empty", "no runs under")):
         (tmp_path / "empty").mkdir(exist_ok=True)
         r = CliRunner().invoke(app, ["summary", str(tmp_path / "cut"), str(bad)], env={"COLUMNS": "400"})

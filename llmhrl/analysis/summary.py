@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 
 
@@ -58,7 +59,25 @@ def summarize(run_dir: Path) -> dict:
         "eval_success": ev.get("success_rate"), "train_env_steps": rows[-1]["env_steps"] if rows else 0,
         "steps_to_90": steps_to_success(rows, 0.9), "wall_s": ev.get("train_wall_s"),
         "finished": bool(ev), "budget": (cfg.get("train") or {}).get("env_steps"),
+        "training_now": None if ev else training_now(run_dir),
+        "last_row_age_s": None if ev or not rows else time.time() - (run_dir / "metrics.jsonl").stat().st_mtime,
     }
+
+
+def training_now(run_dir: Path) -> bool:
+    """Whether a process holds the run directory's lock (``train`` holds it while it works there)."""
+    import fcntl
+
+    lock = Path(run_dir) / ".lock"
+    if not lock.exists():
+        return False
+    with lock.open("a") as f:
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            return True
+        fcntl.flock(f, fcntl.LOCK_UN)
+        return False
 
 
 def find_runs(root: Path) -> list[Path]:
@@ -69,9 +88,20 @@ def find_runs(root: Path) -> list[Path]:
 
 
 def progress(r: dict) -> str:
-    """How far an unfinished run got, from its :func:`summarize` line."""
-    return (f"not evaluated ({r['train_env_steps']:,} of {r['budget']:,} steps)" if r["budget"]
-            else "not evaluated")
+    """How far an unfinished run got, from its :func:`summarize` line, and whether a process is
+    training it now or it stopped (the same command resumes it)."""
+    state = ("training now" if r.get("training_now") else "stopped") if "training_now" in r else None
+    if state and r.get("last_row_age_s") is not None:
+        state += f", last iteration {_ago(r['last_row_age_s'])} ago"
+    steps = f"{r['train_env_steps']:,} of {r['budget']:,} steps" if r["budget"] else None
+    inner = "; ".join(x for x in (steps, state) if x)
+    return f"not evaluated ({inner})" if inner else "not evaluated"
+
+
+def _ago(s: float) -> str:
+    s = max(0, int(s))
+    return f"{s}s" if s < 60 else f"{s // 60}m" if s < 3600 else f"{s // 3600}h{s % 3600 // 60:02d}m" \
+        if s < 86400 else f"{s // 86400}d"
 
 
 def unfinished_runs(roots, tasks=None) -> list[dict]:
