@@ -408,8 +408,8 @@ def _say_unfinished(sweep_dirs, task) -> None:
 
     left = unfinished_runs(sweep_dirs, task or None)
     if left:
-        typer.echo(f"left out: {len(left)} run(s) not finished (no eval.json; the same train command "
-                   f"resumes them):", err=True)
+        typer.echo(f"left out: {len(left)} run(s) not finished (no eval.json; a stopped one resumes "
+                   f"with the same train command):", err=True)
         for r in left:
             typer.echo(f"  {r['name']}: {progress(r)}", err=True)
 

@@ -80,8 +80,8 @@ def results_page(sweep, out: Path, command: str, made_by: str | None = None, acc
                      f"{r['success_rate']:.2f} | {s90} | {r['train_env_steps']} | {wall} | `{r['run']}` |")
     if left:
         lines += ["", "## Not finished", "",
-                  "Runs without an eval.json (still training, or stopped before their evaluation; the "
-                  "same command resumes them), left out of every table and figure above:", "",
+                  "Runs without an eval.json (still training, or stopped before their evaluation: the "
+                  "same command resumes a stopped one), left out of every table and figure above:", "",
                   "| task | method | prior | seed | progress | run |", "|---|---|---|---|---|---|"]
         for r in sorted(left, key=lambda r: (str(r["task"]), str(r["method"]), str(r["prior"]), str(r["seed"]))):
             lines.append(f"| {r['task']} | {r['method']} | {r['prior'] or 'none'} | {r['seed']} | "
