@@ -404,7 +404,8 @@ def results(
 
 def _say_unfinished(sweep_dirs, task) -> None:
     """On stderr: the runs that no figure or table counts because they have not finished."""
-    from llmhrl.analysis.summary import progress, unfinished_runs
+    from llmhrl.analysis.figures import unfinished_runs
+    from llmhrl.analysis.summary import progress
 
     left = unfinished_runs(sweep_dirs, task or None)
     if left:

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from llmhrl.analysis.summary import find_runs, run_config, steps_to_success
+from llmhrl.analysis.summary import find_runs, run_config, steps_to_success, summarize
 from llmhrl.errors import UserError
 
 SKILLS_SUFFIX = "+learned skills"  # a run with skills=learned is its own line, next to the planner one
@@ -56,14 +56,10 @@ def load_runs(roots, tasks=None) -> list[dict]:
     user's to say (name fewer directories). Each run's ``name`` is its path under its root,
     after the root's own name where there are several."""
     roots = as_dirs(roots)
-    found = {}  # a run reached from two of the roots is read once
-    for root in roots:
-        for d in find_runs(root):
-            found.setdefault(d.resolve(), (d, root))
     runs, seen = [], {}
-    for d, root in sorted(found.values()):
+    for d, root in _walk(roots):
         if not (d / "eval.json").exists():
-            continue  # still training
+            continue  # still training: see unfinished_runs
         ev = json.loads((d / "eval.json").read_text())
         cfg = run_config(d)
         rows = []
@@ -73,8 +69,7 @@ def load_runs(roots, tasks=None) -> list[dict]:
         method = ev["method"] + (SKILLS_SUFFIX if learned_skills else "")
         if tasks and ev["task"] not in tasks:
             continue
-        rel = d.relative_to(root).as_posix() if d != root else d.name
-        run = {"dir": d, "name": rel if len(roots) == 1 else f"{root.name}/{rel}",
+        run = {"dir": d, "name": _name(d, root, roots),
                "task": ev["task"], "method": method, "seed": ev["seed"],
                "prior": ev.get("train_prior") or ev.get("prior"), "eval": ev, "rows": rows,
                "error_rate": (cfg.get("prior") or {}).get("error_rate"),
@@ -87,6 +82,39 @@ def load_runs(roots, tasks=None) -> list[dict]:
         seen[key] = d
         runs.append(run)
     return runs
+
+
+def unfinished_runs(roots, tasks=None) -> list[dict]:
+    """:func:`summarize` of every run under ``roots`` that has no eval.json (still training, or
+    stopped before its evaluation), of ``tasks`` where given, named and labelled as
+    :func:`load_runs` names and labels the finished ones."""
+    roots = as_dirs(roots)
+    out = []
+    for d, root in _walk(roots):
+        if (d / "eval.json").exists():
+            continue
+        r = summarize(d)
+        if tasks and r["task"] not in tasks:
+            continue
+        learned = ((run_config(d).get("skills") or {}).get("name") or "planner") == "learned"
+        out.append({**r, "method": f"{r['method']}{SKILLS_SUFFIX if learned else ''}",
+                    "name": _name(d, root, roots)})
+    return out
+
+
+def _walk(roots: list[Path]) -> list[tuple[Path, Path]]:
+    """(run directory, its root) for every run under ``roots``; one reached from two roots once."""
+    found = {}
+    for root in roots:
+        for d in find_runs(root):
+            found.setdefault(d.resolve(), (d, root))
+    return sorted(found.values())
+
+
+def _name(d: Path, root: Path, roots: list[Path]) -> str:
+    """A run's path under its root, after the root's own name where there are several roots."""
+    rel = d.relative_to(root).as_posix() if d != root else d.name
+    return rel if len(roots) == 1 else f"{root.name}/{rel}"
 
 
 def as_dirs(roots) -> list[Path]:

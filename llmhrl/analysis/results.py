@@ -11,8 +11,8 @@ from __future__ import annotations
 import datetime
 from pathlib import Path
 
-from llmhrl.analysis.figures import as_dirs, load_runs, make_figures
-from llmhrl.analysis.summary import progress, steps_to_success, unfinished_runs
+from llmhrl.analysis.figures import as_dirs, load_runs, make_figures, unfinished_runs
+from llmhrl.analysis.summary import progress, steps_to_success
 from llmhrl.provenance import code_version
 
 

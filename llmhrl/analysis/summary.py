@@ -90,34 +90,11 @@ def find_runs(root: Path) -> list[Path]:
 def progress(r: dict) -> str:
     """How far an unfinished run got, from its :func:`summarize` line, and whether a process is
     training it now or it stopped (the same command resumes it)."""
-    state = ("training now" if r.get("training_now") else "stopped") if "training_now" in r else None
-    if state and r.get("last_row_age_s") is not None:
-        state += f", last iteration {_ago(r['last_row_age_s'])} ago"
-    steps = f"{r['train_env_steps']:,} of {r['budget']:,} steps" if r["budget"] else None
-    inner = "; ".join(x for x in (steps, state) if x)
-    return f"not evaluated ({inner})" if inner else "not evaluated"
+    from llmhrl.timefmt import duration
 
+    state = "training now" if r["training_now"] else "stopped"
+    if r["last_row_age_s"] is not None:
+        state += f", last iteration {duration(r['last_row_age_s'])} ago"
+    steps = f"{r['train_env_steps']:,} of {r['budget']:,} steps; " if r["budget"] else ""
+    return f"not evaluated ({steps}{state})"
 
-def _ago(s: float) -> str:
-    s = max(0, int(s))
-    return f"{s}s" if s < 60 else f"{s // 60}m" if s < 3600 else f"{s // 3600}h{s % 3600 // 60:02d}m" \
-        if s < 86400 else f"{s // 86400}d"
-
-
-def unfinished_runs(roots, tasks=None) -> list[dict]:
-    """:func:`summarize` of every run under ``roots`` (a directory or several) that has no
-    eval.json: still training, or stopped before its evaluation (the same command resumes it);
-    only those of ``tasks`` where given. Each has ``name``, its path under its root."""
-    roots = [Path(roots)] if isinstance(roots, (str, Path)) else [Path(r) for r in roots]
-    out, seen = [], set()
-    for root in roots:
-        for d in find_runs(root):
-            if (d / "eval.json").exists() or d.resolve() in seen:
-                continue
-            seen.add(d.resolve())
-            r = summarize(d)
-            if tasks and r["task"] not in tasks:
-                continue
-            rel = d.relative_to(root).as_posix() if d != root else d.name
-            out.append({**r, "name": rel if len(roots) == 1 else f"{root.name}/{rel}"})
-    return out

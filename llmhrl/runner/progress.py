@@ -21,6 +21,8 @@ import time
 from collections import deque
 from collections.abc import Iterable, Iterator
 
+from llmhrl.timefmt import duration as _dur
+
 
 class Progress:
     """Counts towards ``total``; ``update_to(n, **postfix)`` after each unit of work.
@@ -114,11 +116,3 @@ def track(iterable: Iterable, total: int, desc: str = "", unit: str = "item", en
     finally:
         p.close()
 
-
-def _dur(s: float) -> str:
-    s = int(round(s))
-    if s < 60:
-        return f"{s}s"
-    if s < 3600:
-        return f"{s // 60}m{s % 60:02d}s"
-    return f"{s // 3600}h{s % 3600 // 60:02d}m"
