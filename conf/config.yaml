@@ -7,6 +7,9 @@ defaults:
   - prior: minilm
   - learner: ppo
   - skills: planner
+  # settings of one task on one skill library, merged when both are chosen (Hydra's specialized
+  # config): conf/_task_skills/<task>_<skills>.yaml, e.g. make_stone_pickaxe_learned
+  - optional _task_skills: ${task}_${skills}
   - logger: jsonl
   - _self_
   - experiment: null   # presets in conf/experiment/: llmhrl train -m experiment=fig_minigrid

@@ -116,3 +116,23 @@ def test_help_keeps_the_brackets_of_list_overrides():
     """Rich reads ``[goto]`` as markup and drops it unless escaped: the help shows the override whole."""
     assert "skills.pretrain.types=[goto]" in run_cli("skills", "pretrain", "--help").stdout.replace("\n", " ")
     assert "skills.pretrain.types=[..]" in run_cli("skills", "eval", "--help").stdout
+
+
+def test_the_learned_crafter_settings_come_with_the_task_on_those_skills():
+    """conf/_task_skills/make_stone_pickaxe_learned.yaml: the settings under which the high level
+    learned MakeStonePickaxe on the learned skills (docs/skills.md) are what the plain command gets,
+    and only there; the preset's sweep gets them too, and a command-line override still wins."""
+    learned = make_cfg("env=crafter", "task=make_stone_pickaxe", "skills=learned")
+    assert (learned.learner.gamma, learned.learner.bootstrap_truncated, learned.train.env_steps) == \
+        (0.997, False, 500000)
+    planner = make_cfg("env=crafter", "task=make_stone_pickaxe")
+    assert (planner.learner.gamma, planner.learner.bootstrap_truncated, planner.train.env_steps) == \
+        (0.99, True, 300000)
+    other = make_cfg("env=crafter", "task=make_wood_pickaxe", "skills=learned")
+    assert other.learner.gamma == 0.99 and other.learner.bootstrap_truncated
+    preset = make_cfg("experiment=learned_crafter", "task=make_stone_pickaxe", "method=vanilla")
+    assert (preset.learner.gamma, preset.learner.bootstrap_truncated, preset.train.env_steps) == \
+        (0.997, False, 500000)
+    mine = make_cfg("env=crafter", "task=make_stone_pickaxe", "skills=learned", "learner.gamma=0.99",
+                    "task.env_steps=300000")
+    assert (mine.learner.gamma, mine.train.env_steps) == (0.99, 300000)
