@@ -136,3 +136,8 @@ def test_the_learned_crafter_settings_come_with_the_task_on_those_skills():
     mine = make_cfg("env=crafter", "task=make_stone_pickaxe", "skills=learned", "learner.gamma=0.99",
                     "task.env_steps=300000")
     assert (mine.learner.gamma, mine.train.env_steps) == (0.99, 300000)
+    from llmhrl.runner.conf import task_skills_settings  # what the run's log names: its own values
+
+    assert task_skills_settings(mine) == ("conf/_task_skills/make_stone_pickaxe_learned.yaml", {
+        "task.env_steps": 300000, "learner.gamma": 0.99, "learner.bootstrap_truncated": False})
+    assert task_skills_settings(planner) is None and task_skills_settings(other) is None

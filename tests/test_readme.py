@@ -262,6 +262,11 @@ def _check_after(cmd: str, wd: Workdir) -> None:
         pngs = [p.parent.name for p in (wd.path / "figures" / "fig_uarm").rglob("uarm.png")]
         for prior in ("minilm", "simulated"):  # the Makefile's two priors, one figure each
             assert any(d.startswith(prior) for d in pngs), (prior, pngs)
+    if "experiment=learned_crafter" in cmd:  # the task's settings on these skills, named in the log
+        logs = list((wd.path / "multirun" / "learned_crafter").glob("*/train.log"))
+        assert logs and all("conf/_task_skills/make_stone_pickaxe_learned.yaml (task.env_steps=500000, "
+                            "learner.gamma=0.997, learner.bootstrap_truncated=False" in p.read_text()
+                            for p in logs), logs
     if "hydra/launcher=slurm" in cmd:  # what Slurm would receive: pickled jobs, one run dir each
         sweeps = sorted((wd.path / "multirun").glob("fig_minigrid"))
         assert sweeps and list(sweeps[0].rglob("*_submitted.pkl")), "no pickled submitit job"

@@ -1,5 +1,28 @@
-"""Where the Hydra config groups live (``conf/`` at the top of the checkout)."""
+"""Where the Hydra config groups live (``conf/`` at the top of the checkout), and the settings that
+one task gets on one skill library (``conf/_task_skills/<task>_<skills>.yaml``)."""
+
+from __future__ import annotations
 
 from pathlib import Path
 
 CONF_DIR = str(Path(__file__).resolve().parents[2] / "conf")
+
+
+def task_skills_settings(cfg) -> tuple[str, dict] | None:
+    """(file, {dotted key: value in ``cfg``}) of the specialized config that Hydra merged for this
+    run's task and skills (``optional _task_skills: ${task}_${skills}`` in ``conf/config.yaml``),
+    or None where there is none. The values are the run's own, so a command-line override shows."""
+    import yaml
+    from omegaconf import OmegaConf
+
+    skills = OmegaConf.select(cfg, "skills.name", default="planner")
+    path = Path(CONF_DIR) / "_task_skills" / f"{cfg.task.name}_{skills}.yaml"
+    if not path.exists():
+        return None
+
+    def keys(d: dict, prefix: str = "") -> list[str]:
+        return [k for key, v in d.items()
+                for k in (keys(v, f"{prefix}{key}.") if isinstance(v, dict) else [f"{prefix}{key}"])]
+
+    return (f"conf/_task_skills/{path.name}",
+            {k: OmegaConf.select(cfg, k) for k in keys(yaml.safe_load(path.read_text()) or {})})

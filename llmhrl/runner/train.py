@@ -22,7 +22,7 @@ from llmhrl.errors import CheckpointMismatch
 from llmhrl.learners.schedules import lambda_at
 from llmhrl.priors.llm import PriorUnavailable
 from llmhrl.runner import build, resolvers  # noqa: F401  (config resolvers)
-from llmhrl.runner.conf import CONF_DIR  # noqa: F401  (re-exported: tests and tools compose with it)
+from llmhrl.runner.conf import CONF_DIR, task_skills_settings  # noqa: F401  (CONF_DIR re-exported: tests and tools compose with it)
 from llmhrl.runner.evaluate import evaluate, evaluate_fixed
 from llmhrl.runner.loggers import make_logger
 from llmhrl.runner.progress import Progress
@@ -107,6 +107,11 @@ def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
     log.info(f"prior {_prior_name(provider)}, {cfg.learner.name}, "
              f"{OmegaConf.select(cfg, 'skills.name', default='planner')} skills, {budget} primitive "
              f"steps, {cfg.train.torch_threads} torch thread(s), code {LOADED_VERSION}; run directory {out}")
+    specialized = task_skills_settings(cfg)
+    if specialized:
+        settings = ", ".join(f"{k}={v}" for k, v in specialized[1].items())
+        log.info(f"{cfg.task.name} on {cfg.skills.name} skills: the settings of {specialized[0]} "
+                 f"({settings}; a command-line override wins)")
     log.info(f"resumed from its checkpoint at iteration {iteration}, {collector.env_steps} steps, "
              + (f"{wall_before:.0f} s of training before" if wall_before is not None else
                 "its earlier wall time not recorded (older code): train_wall_s counts from here")
