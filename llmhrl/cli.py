@@ -152,12 +152,16 @@ def _sigterm_is_ctrl_c() -> None:
 @app.command("eval")
 def eval_cmd(
     run_dir: Path = typer.Argument(..., help="a run directory holding config.yaml and checkpoint.pt"),
-    episodes: int = typer.Option(100, help="evaluation episodes on fresh seeded layouts"),
-    greedy: bool = typer.Option(True, help="argmax actions (else sample from pi)"),
-    seed: int = typer.Option(0, help="evaluation seed"),
+    episodes: int = typer.Option(None, help="evaluation episodes on fresh seeded layouts "
+                                 "(default: the run's eval.episodes)"),
+    greedy: bool = typer.Option(None, "--greedy/--sample", help="argmax actions, or sample from pi "
+                                "(default: the run's eval.greedy, false: sample)"),
+    seed: int = typer.Option(None, help="evaluation seed (default: the run's seed)"),
     write: bool = typer.Option(False, help="overwrite eval.json in the run directory"),
 ) -> None:
-    """Evaluate a saved checkpoint with lambda = 0 (no prior is built or queried)."""
+    """Evaluate a saved checkpoint with lambda = 0 (no prior is built or queried). By default as
+    the run's own final evaluation did (its episodes, sampling, seed), so it reproduces the run's
+    eval.json; --greedy, --episodes and --seed evaluate otherwise."""
     from llmhrl.runner.eval_run import evaluate_run
 
     result = evaluate_run(run_dir, episodes=episodes, greedy=greedy, seed=seed, write=write)

@@ -120,13 +120,24 @@ def test_interrupted_run_resumes_to_the_same_result(tiny_cfg, tmp_path, monkeypa
 
 def test_cli_train_then_eval(tmp_path):
     run = tmp_path / "run"
-    r = run_cli("train", "task=key_corridor_v1", "prior=simulated", *TINY, f"hydra.run.dir={run}")
+    r = run_cli("train", "task=key_corridor_v1", "prior=simulated", *TINY, "eval.episodes=6", "seed=1",
+                f"hydra.run.dir={run}")
     assert r.returncode == 0, r.stderr[-2000:]
-    assert json.loads((run / "eval.json").read_text())["task"] == "key_corridor_v1"
-    r = run_cli("eval", str(run), "--episodes", "3")
+    done = json.loads((run / "eval.json").read_text())
+    assert done["task"] == "key_corridor_v1"
+    # by default as the run's own final evaluation: its episodes, sampling and seed, so the same
+    # numbers (llmhrl eval once took argmax actions, seed 0 and 100 episodes: another evaluation)
+    r = run_cli("eval", str(run))
     assert r.returncode == 0, r.stderr[-2000:]
     out = json.loads(r.stdout)
-    assert out["episodes"] == 3 and out["prior_queries"] == 0
+    assert out["episodes"] == 6 and out["prior_queries"] == 0
+    assert (out["greedy"], out["eval_seed"]) == (False, 1)
+    for key in ("success_rate", "mean_return", "mean_decisions", "env_steps", "skills_chosen"):
+        assert out[key] == done[key], key
+    r = run_cli("eval", str(run), "--episodes", "3", "--greedy", "--seed", "5")
+    assert r.returncode == 0, r.stderr[-2000:]
+    out = json.loads(r.stdout)
+    assert (out["episodes"], out["greedy"], out["eval_seed"]) == (3, True, 5)
     r = run_cli("eval", str(tmp_path / "nowhere"))
     assert r.returncode != 0 and "finished llmhrl run directory" in (r.stderr + r.stdout)
 

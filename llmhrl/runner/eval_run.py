@@ -12,20 +12,27 @@ from llmhrl.runner import build
 from llmhrl.runner.evaluate import evaluate
 
 
-def evaluate_run(run_dir: Path, episodes: int = 100, greedy: bool = True, seed: int = 0,
-                 write: bool = False) -> dict:
+def evaluate_run(run_dir: Path, episodes: int | None = None, greedy: bool | None = None,
+                 seed: int | None = None, write: bool = False) -> dict:
+    """The run's checkpoint evaluated with lambda = 0. A setting left None is the run's own (its
+    ``eval.episodes``, ``eval.greedy`` and ``seed``, as its final evaluation used them), so the
+    defaults reproduce its ``eval.json``."""
     run_dir = Path(run_dir)
     cfg_path, ckpt_path = run_dir / "config.yaml", run_dir / "checkpoint.pt"
     for p in (cfg_path, ckpt_path):
         if not p.exists():
             raise FileNotFoundError(f"{p} not found: is {run_dir} a finished llmhrl run directory?")
     cfg = OmegaConf.load(cfg_path)
+    episodes = int(cfg.eval.episodes if episodes is None else episodes)
+    greedy = bool(cfg.eval.get("greedy", False) if greedy is None else greedy)
+    seed = int(cfg.seed if seed is None else seed)
     cfg.eval.episodes = episodes
     envs = build.eval_envs(cfg)  # the task's own reward, as training's evaluation scores it
     learner = build.learner(cfg, envs[0])
     learner.load_state_dict(torch.load(ckpt_path, weights_only=False, map_location="cpu")["learner"])
     result = evaluate(envs, learner, episodes, greedy, seed)
-    result.update({"task": cfg.task.name, "method": cfg.method.name, "seed": int(cfg.seed)})
+    result.update({"task": cfg.task.name, "method": cfg.method.name, "seed": int(cfg.seed),
+                   "eval_seed": seed, "greedy": greedy})
     if write:  # keep what training recorded (train_prior, wall time), replace the evaluation
         path = run_dir / "eval.json"
         old = json.loads(path.read_text()) if path.exists() else {}
