@@ -22,7 +22,8 @@ from llmhrl.errors import CheckpointMismatch
 from llmhrl.learners.schedules import lambda_at
 from llmhrl.priors.llm import PriorUnavailable
 from llmhrl.runner import build, resolvers  # noqa: F401  (config resolvers)
-from llmhrl.runner.conf import CONF_DIR, task_skills_settings  # noqa: F401  (CONF_DIR re-exported: tests and tools compose with it)
+from llmhrl.runner.conf import CONF_DIR  # noqa: F401  (re-exported: tests and tools compose with it)
+from llmhrl.runner.conf import task_skills_settings
 from llmhrl.runner.evaluate import evaluate, evaluate_fixed
 from llmhrl.runner.loggers import make_logger
 from llmhrl.runner.progress import Progress
