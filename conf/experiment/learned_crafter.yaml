@@ -1,8 +1,7 @@
 # @package _global_
 # The paper's Crafter setting: the high level over the learned (pretrained, frozen PPO) pickaxe
 # skills on MakeStonePickaxe, llmxhrl beside vanilla on the same skills, at the settings that
-# conf/_task_skills/make_stone_pickaxe_learned.yaml gives this task on these skills (500k primitive
-# steps, learner.gamma=0.997, a truncated episode ending at value 0).
+# conf/_task_skills/make_stone_pickaxe_learned.yaml gives this task on these skills.
 #   llmhrl train -m experiment=learned_crafter [prior=simulated prior.error_rate=0.1]
 #   then   llmhrl plot multirun/learned_crafter
 defaults:

@@ -65,8 +65,7 @@ def load_runs(roots, tasks=None) -> list[dict]:
         rows = []
         if (d / "metrics.jsonl").exists():
             rows = [json.loads(x) for x in (d / "metrics.jsonl").read_text().splitlines() if x.strip()]
-        learned_skills = ((cfg.get("skills") or {}).get("name") or "planner") == "learned"
-        method = ev["method"] + (SKILLS_SUFFIX if learned_skills else "")
+        method = method_label(ev["method"], cfg)
         if tasks and ev["task"] not in tasks:
             continue
         run = {"dir": d, "name": _name(d, root, roots),
@@ -96,10 +95,15 @@ def unfinished_runs(roots, tasks=None) -> list[dict]:
         r = summarize(d)
         if tasks and r["task"] not in tasks:
             continue
-        learned = ((run_config(d).get("skills") or {}).get("name") or "planner") == "learned"
-        out.append({**r, "method": f"{r['method']}{SKILLS_SUFFIX if learned else ''}",
-                    "name": _name(d, root, roots)})
+        out.append({**r, "method": method_label(r["method"], run_config(d)), "name": _name(d, root, roots)})
     return out
+
+
+def method_label(method: str, cfg: dict) -> str:
+    """A run's method as figures and tables name it: with SKILLS_SUFFIX where it ran on the learned
+    skills (``cfg``: its config.yaml as a dict)."""
+    learned = ((cfg.get("skills") or {}).get("name") or "planner") == "learned"
+    return method + (SKILLS_SUFFIX if learned else "")
 
 
 def _walk(roots: list[Path]) -> list[tuple[Path, Path]]:
