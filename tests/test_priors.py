@@ -104,3 +104,18 @@ def test_minilm_encoder_equals_sentence_transformers():
     assert ours.shape == ref.shape == (len(texts), 384)
     assert np.abs(ours - ref).max() < 1e-5
     assert np.abs(load_model().encode(texts[::-1])[::-1] - ours).max() < 1e-5
+
+
+def test_a_priors_answer_leaves_torchs_generator_as_it_was():
+    """The learner samples from torch's global generator. MiniLM's first answer builds its encoder,
+    whose layers draw initial weights from it: a sweep's second job in the same worker process (the
+    model already loaded) then sampled other actions than the same seed alone (learned Crafter,
+    minilm seed 1: 1,526 against 1,821 primitive steps after the first iteration)."""
+    from llmhrl.priors.minilm import load_model
+
+    load_model.cache_clear()  # as in a fresh process: the model is built by this answer
+    torch.manual_seed(1)
+    before = torch.get_rng_state().clone()
+    MiniLMPrior().answer(PriorQuery("pick up the green key then open the door", "", ("pick:green:key", "open:door")))
+    assert torch.equal(torch.get_rng_state(), before)
+    assert load_model.cache_info().currsize == 1  # the answer did load it

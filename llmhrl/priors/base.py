@@ -91,7 +91,12 @@ class PriorProvider:
             if not self.counts_requests:  # one model evaluation per decision
                 self.stats.calls += 1
                 self.stats.live_calls += 1
-            F = np.asarray(self._answer(query), dtype=np.float32)
+            # a model built or run here (MiniLM's first answer builds its encoder, whose layers
+            # draw their initial weights) leaves torch's global generator as it was: the learner
+            # samples from it, so a run's actions must not depend on whether its process had
+            # already loaded the model (a sweep's second job in one worker process did)
+            with torch.random.fork_rng(devices=[]):
+                F = np.asarray(self._answer(query), dtype=np.float32)
             if F.shape != (len(query.skills),):
                 raise RuntimeError(f"{self.name} returned {F.shape} answers for {len(query.skills)} skills")
             self._memo[key] = F
