@@ -10,10 +10,20 @@ class _Tty(io.StringIO):
         return True
 
 
-def test_plain_lines_every_5_percent_when_not_a_terminal():
+def _clock(monkeypatch):
+    import llmhrl.runner.progress as progress
+
+    clock = {"t": 0.0}
+    monkeypatch.setattr(progress.time, "monotonic", lambda: clock["t"])
+    return clock
+
+
+def test_plain_lines_every_5_percent_when_not_a_terminal(monkeypatch):
+    clock = _clock(monkeypatch)
     out = io.StringIO()
     p = Progress(150_000, desc="unlock_reach/llmxhrl/s0", stream=out, every_s=1e9)
-    for n in range(0, 150_001, 512):  # one update per PPO iteration's worth of steps
+    for n in range(0, 150_001, 512):  # one update per PPO iteration's worth of steps, 0.3 s each
+        clock["t"] += 0.3
         p.update_to(n, success="0.50", sps="1500")
     p.update_to(150_000)
     p.close()
@@ -24,11 +34,21 @@ def test_plain_lines_every_5_percent_when_not_a_terminal():
     assert "success 0.50" in lines[0] and "eta" in lines[0]
 
 
-def test_plain_lines_also_every_30_seconds(monkeypatch):
-    import llmhrl.runner.progress as progress
+def test_a_run_of_a_second_writes_its_last_line_only(monkeypatch):
+    """A tiny job (a test sweep's, a uArm run) crosses every 5% within a second: one line, not 20."""
+    clock = _clock(monkeypatch)
+    out, lines = io.StringIO(), []
+    p = Progress(2000, desc="uarm/llmxhrl/s0", stream=out, every_s=30, log=lines.append)
+    for n in range(0, 2001, 20):
+        clock["t"] += 0.01
+        p.update_to(n)
+    p.close()
+    assert out.getvalue().splitlines() == lines and len(lines) == 1, lines
+    assert lines[0].startswith("uarm/llmxhrl/s0: 2000/2000 steps (100%)")
 
-    clock = {"t": 0.0}
-    monkeypatch.setattr(progress.time, "monotonic", lambda: clock["t"])
+
+def test_plain_lines_also_every_30_seconds(monkeypatch):
+    clock = _clock(monkeypatch)
     out = io.StringIO()
     p = Progress(1_000_000, stream=out, every_s=30)
     for n in range(1, 11):  # a slow run: 0.1% per minute
@@ -50,11 +70,13 @@ def test_a_bar_on_a_terminal_and_nothing_when_disabled():
     assert quiet.getvalue() == ""
 
 
-def test_log_gets_the_plain_lines_under_a_bar_and_when_disabled():
+def test_log_gets_the_plain_lines_under_a_bar_and_when_disabled(monkeypatch):
+    clock = _clock(monkeypatch)
     for stream, enabled in ((_Tty(), True), (io.StringIO(), False)):
         lines = []
         p = Progress(1000, stream=stream, enabled=enabled, every_s=1e9, log=lines.append)
         for n in range(0, 1001, 10):
+            clock["t"] += 1.0
             p.update_to(n, success="0.5")
         p.close()
         assert 19 <= len(lines) <= 21 and lines[-1].startswith(": 1000/1000 steps (100%), success 0.5")

@@ -4,7 +4,9 @@ A bar redraws several times a second; written into a file (a sweep job's log, Sl
 CI) that is thousands of carriage-return frames per run. Where the stream is not a terminal,
 :class:`Progress` prints one plain line when another ``every_frac`` of the total is done or
 ``every_s`` seconds have passed since the last line, whichever comes first, and a last line at
-the end: a 150k-step run writes about 20-40 lines. ``log`` (a callable) receives those plain
+the end: a 150k-step run writes about 20-40 lines. A fraction's line waits until ``min_every_s``
+seconds have passed since the last line, so a run of a few seconds (a tiny test sweep's job) writes
+a line or two and its last one, not twenty within a second. ``log`` (a callable) receives those plain
 lines too, whether or not anything is shown: a run's ``train.log`` gets them under a bar and with
 ``train.progress=false``.
 
@@ -32,11 +34,13 @@ class Progress:
 
     def __init__(self, total: int, initial: int = 0, unit: str = "step", desc: str = "",
                  enabled: bool = True, bar: bool | None = None, every_frac: float = 0.05,
-                 every_s: float = 30.0, stream=None, log=None, eta_window_s: float = 600.0):
+                 every_s: float = 30.0, stream=None, log=None, eta_window_s: float = 600.0,
+                 min_every_s: float = 2.0):
         self.total, self.n, self.unit, self.desc = int(total), int(initial), unit, desc
         self.stream = stream if stream is not None else sys.stderr
         self.enabled, self.log = bool(enabled), log
         self.every_frac, self.every_s = float(every_frac), float(every_s)
+        self.min_every_s = float(min_every_s)
         self.postfix: dict = {}
         self._tqdm = None
         self._closed = False
@@ -70,7 +74,8 @@ class Progress:
         while len(self._recent) > 2 and now - self._recent[1][0] >= self.eta_window_s:
             self._recent.popleft()  # the oldest kept sample is the last one at least a window back
         step = max(1, int(self.total * self.every_frac))
-        if n // step > self._last_n // step or now - self._last_t >= self.every_s:
+        since = now - self._last_t
+        if (n // step > self._last_n // step and since >= self.min_every_s) or since >= self.every_s:
             self._line(now)
 
     def _line(self, now: float) -> None:
