@@ -102,6 +102,10 @@ def unknown_setting_hint(args: list[str]) -> str | None:
 
     groups = config_groups()
     pairs = [a.split("=", 1) for a in args if "=" in a and not a.startswith(("+", "~", "-"))]
+    wrong = [_unknown_option_line(k, c, groups[k]) for k, v in pairs if k in groups and "(" not in v
+             for c in v.split(",") if c not in groups[k] and c != "null"]
+    if wrong:  # Hydra's message lists the options; this names the one that was probably meant
+        return "\n".join(wrong)
     chosen = [f"{k}={v.split(',')[0]}" for k, v in pairs if k in groups]
     try:
         with initialize_config_dir(str(CONF_DIR), version_base="1.3"):
@@ -122,6 +126,15 @@ def unknown_setting_hint(args: list[str]) -> str | None:
         lines.append(f"Error: {k} is not a setting" + (f"; did you mean {' or '.join(near)}?" if near else "")
                      + " (`llmhrl train --help` lists the groups; docs/reference/config.md every setting)")
     return "\n".join(lines) or None
+
+
+def _unknown_option_line(group: str, choice: str, options: list[str]) -> str:
+    import difflib
+
+    near = difflib.get_close_matches(choice, options, n=2, cutoff=0.6)
+    return (f"Error: {group}={choice} is not an option of {group}"
+            + (f"; did you mean {' or '.join(f'{group}={n}' for n in near)}?" if near else "")
+            + f" (its options: {', '.join(options)})")
 
 
 _NONE = object()

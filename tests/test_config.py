@@ -70,6 +70,16 @@ def test_a_mistyped_setting_is_answered_with_the_settings_it_may_mean(tmp_path):
     assert not (tmp_path / "config.yaml").exists()
 
 
+def test_a_mistyped_option_is_answered_with_the_option_it_may_mean(tmp_path):
+    r = run_cli("train", "task=unlok_reach", f"hydra.run.dir={tmp_path}")
+    assert r.returncode != 0 and "Traceback" not in r.stderr, r.stderr
+    assert "Error: task=unlok_reach is not an option of task; did you mean task=unlock_reach?" in r.stderr
+    r = run_cli("train", "-m", "method=llmxhrl,vanila", f"hydra.sweep.dir={tmp_path}")  # a sweep's list
+    assert "Error: method=vanila is not an option of method; did you mean method=vanilla?" in r.stderr
+    assert "method=llmxhrl is not" not in r.stderr
+    assert not [p for p in tmp_path.iterdir() if p.is_dir()]  # no job started
+
+
 def test_semantic_checks_name_the_fix():
     with pytest.raises(build.ConfigError, match="prior=minilm"):
         build.check(make_cfg("method=llmxhrl", "prior=none"))
