@@ -260,15 +260,22 @@ def prior_warm(
         info = prior_tools.plan(cfg, scope, max_goals or None)
     except ConfigError:
         raise  # a config error reads as train's: "Error: ...", exit status 2
-    except ValueError as e:
-        raise typer.BadParameter(str(e)) from None
+    except ValueError as e:  # what this prior or task cannot warm: the same one line
+        raise ConfigError(str(e)) from None
     provider = info.pop("provider")
     cost = "unknown (no price for this model)" if info["cost_usd_est"] is None else f"${info['cost_usd_est']:.2f}"
     cached = "not counted" if info["already_cached"] is None else info["already_cached"]
-    typer.echo(f"{info['prior']} ({info['mode']}, scope={scope}): {info['contexts']} (goal, trajectory) "
-               f"contexts, {info['requests']} requests, already cached: {cached}; to send: "
-               f"{info['to_send']} requests, ~{info['prompt_tokens_est']} prompt + "
-               f"~{info['completion_tokens_est']} completion tokens, estimated cost {cost}")
+    up_to = "up to " if info["already_cached"] is None else ""
+    if info["mode"] == "local model":
+        typer.echo(f"{info['prior']} (a local model, scope={scope}): {info['contexts']} (goal, trajectory) "
+                   f"contexts, already answered (disk cache or shipped answers): {cached}; to score: "
+                   f"{up_to}{info['to_send']} decisions, one model pass each (about a second each on two CPU "
+                   f"cores: docs/priors.md), no cost")
+    else:
+        typer.echo(f"{info['prior']} ({info['mode']}, scope={scope}): {info['contexts']} (goal, trajectory) "
+                   f"contexts, {info['requests']} requests, already cached: {cached}; to send: "
+                   f"{up_to}{info['to_send']} requests, ~{info['prompt_tokens_est']} prompt + "
+                   f"~{info['completion_tokens_est']} completion tokens, estimated cost {cost}")
     if provider.cache is not None:
         typer.echo(f"cache: {provider.cache.directory}")
     if dry_run:

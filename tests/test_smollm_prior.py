@@ -5,6 +5,7 @@ float32 top skill, answers go through the shared cache, and a run counts live ca
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 
 import numpy as np
@@ -125,3 +126,34 @@ def test_answers_are_cached_by_model_hash_and_a_second_seed_hits(tmp_path, monke
     # the key names the model file by content: another dtype is another identity
     p = SmolLMPrior(build._prompts(make_cfg()), dtype="float32", device="cpu")
     assert p.identity["model_sha256"] and p.identity["dtype"] == "float32"
+
+
+def test_warm_asks_the_decisions_training_asks():
+    """`llmhrl prior warm prior=smollm` answers the keys a training run looks up: its enumerated
+    contexts hold every decision along oracle trajectories, with the same prompt (skills written
+    as phrases in the question and in So far, from the decision's skills)."""
+    from llmhrl.runner import prior_tools
+
+    cfg, decisions = _decisions("key_corridor_v0", "minigrid", 8)
+    provider = _provider(cfg)
+    assert provider.skill_text("pick:green:key") != "pick:green:key"  # the env's phrase style
+    skills, ctx = prior_tools.contexts(cfg, "relevant")
+    warm = {provider.answer_key(q) for q in prior_tools.queries(skills, ctx)}
+    keys = [provider.answer_key(q) for q, _ in decisions]
+    assert len(set(keys)) > 3 and all(k in warm for k in keys)
+    # dropping the decision's skills writes So far in the paper's strings: another prompt
+    assert provider.answer_key(dataclasses.replace(decisions[2][0], done=())) not in warm
+
+
+def test_prior_warm_dry_run_counts_the_shipped_answers():
+    from tests.conftest import run_cli
+
+    r = run_cli("prior", "warm", "task=unlock_reach", "prior=smollm", "prior.cache=false", "--scope",
+                "relevant", "--max-goals", "1", "--dry-run")
+    assert r.returncode == 0, r.stderr
+    line = r.stdout.splitlines()[0]
+    n, done, todo = (int(line.split(s)[1].split()[0].rstrip(";")) for s in
+                     (": ", "shipped answers): ", "to score: "))
+    assert n == done + todo and 0 < done < n, line  # the figure sweeps' answers hold some of them
+    r = run_cli("prior", "warm", "task=unlock_reach", "prior=minilm", "--dry-run")
+    assert r.returncode == 2 and r.stderr.startswith("Error: prior=minilm has no cache to warm"), r.stderr

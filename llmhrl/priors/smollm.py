@@ -361,9 +361,19 @@ class SmolLMPrior(PriorProvider):
         yes, no = p / cf, (1 - p) / (1 - cf)
         return yes / (yes + no)
 
-    def _answer(self, query: PriorQuery) -> np.ndarray:
+    def answer_key(self, query: PriorQuery) -> str:
+        """The key of the decision's answers in the disk cache and in the shipped answers."""
         fixed, middle, rem = self.prompt_parts(query)
-        key = request_key(self.identity, fixed + middle + "\n".join(rem))
+        return request_key(self.identity, fixed + middle + "\n".join(rem))
+
+    def answered(self, query: PriorQuery) -> bool:
+        """Whether the disk cache or the shipped answers hold the decision (no model needed)."""
+        key = self.answer_key(query)
+        return (self.cache is not None and key in self.cache) or \
+            (self.shipped is not None and key in shipped_answers(self.shipped))
+
+    def _answer(self, query: PriorQuery) -> np.ndarray:
+        key = self.answer_key(query)
         rec = self.cache.get(key) if self.cache is not None else None
         self.stats.calls += 1
         shipped = shipped_answers(self.shipped).get(key) if rec is None and self.shipped else None

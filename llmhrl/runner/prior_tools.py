@@ -35,7 +35,7 @@ def contexts(cfg: DictConfig, scope: str = "all", max_goals: int | None = None
              ) -> tuple[list[str], list[tuple[str, str]]]:
     """(skills, every (goal, l_traj) pair): each goal of the task with each trajectory of up to
     two skills, over the whole library (``scope=all``) or over the goal's skills
-    (``scope=relevant``)."""
+    (``scope=relevant``). :func:`queries` gives them as the decisions training asks."""
     if scope not in ("all", "relevant"):
         raise ValueError(f"--scope must be all or relevant, got {scope!r}")
     env = build.option_env(cfg)
@@ -54,13 +54,29 @@ def contexts(cfg: DictConfig, scope: str = "all", max_goals: int | None = None
     return skills, out
 
 
+def queries(skills: Sequence[str], ctx: Sequence[tuple[str, str]]) -> list[PriorQuery]:
+    """The decisions of (goal, l_traj) contexts as training builds them (``done``: the skills of
+    l_traj, from which a local model's prompt writes them in its own words, e.g. as phrases)."""
+    skills_t = tuple(skills)
+    return [PriorQuery(goal, traj, skills_t, done=tuple(traj.split(", ")) if traj else ())
+            for goal, traj in ctx]
+
+
 def plan(cfg: DictConfig, scope: str = "all", max_goals: int | None = None,
          count_cached: bool = True) -> dict:
     """How many requests, tokens and dollars warming would take (nothing is sent)."""
     provider = build.prior_provider(cfg, preflight=False)
+    if hasattr(provider, "answered"):  # a local model (smollm): one scoring pass per decision
+        skills, ctx = contexts(cfg, scope, max_goals)
+        done = sum(provider.answered(q) for q in queries(skills, ctx)) \
+            if count_cached and len(ctx) <= 200_000 else None
+        return {"prior": provider.name, "mode": "local model", "scope": scope, "contexts": len(ctx),
+                "requests": len(ctx), "already_cached": done, "to_send": len(ctx) - (done or 0),
+                "prompt_tokens_est": None, "completion_tokens_est": None, "cost_usd_est": 0.0,
+                "provider": provider}
     if not hasattr(provider, "request"):
-        raise ValueError(f"prior={cfg.prior.name} has no request cache to warm; use a language-model "
-                         f"prior (openai, litellm, local)")
+        raise ValueError(f"prior={cfg.prior.name} has no cache to warm (it answers as fast as training "
+                         f"asks); warm a language-model prior (smollm, openai, litellm, local)")
     skills, ctx = contexts(cfg, scope, max_goals)
     per_ctx = 1 if provider.mode == "batched" else len(skills)
     total = len(ctx) * per_ctx
@@ -94,10 +110,9 @@ def warm(cfg: DictConfig, scope: str = "all", max_goals: int | None = None,
     """Ask every question of every (goal, l_traj) once; answers land in the shared cache."""
     provider = build.prior_provider(cfg)
     skills, ctx = contexts(cfg, scope, max_goals)
-    skills_t = tuple(skills)
-    for goal, traj in track(ctx, total=len(ctx), desc=f"warm {provider.name}", unit="context",
-                            enabled=progress):
-        provider.answer(PriorQuery(goal, traj, skills_t))
+    for query in track(queries(skills, ctx), total=len(ctx), desc=f"warm {provider.name}",
+                       unit="context", enabled=progress):
+        provider.answer(query)
     return {"prior": provider.name, "contexts": len(ctx), **provider.stats.as_metrics()}
 
 
