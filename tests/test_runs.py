@@ -125,6 +125,11 @@ def test_cli_train_then_eval(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     done = json.loads((run / "eval.json").read_text())
     assert done["task"] == "key_corridor_v1"
+    # the printed summary: the evaluation's success and episodes, the steps trained, the prior
+    said = json.loads(r.stdout.strip().splitlines()[-1])
+    assert said["success_rate"] == done["success_rate"] and said["eval_episodes"] == 6
+    assert said["train_env_steps"] == done["train_env_steps"]
+    assert said["train_prior"] == "simulated(error_rate=0.1)" and "env_steps" not in said
     # by default as the run's own final evaluation: its episodes, sampling and seed, so the same
     # numbers (llmhrl eval once took argmax actions, seed 0 and 100 episodes: another evaluation)
     r = run_cli("eval", str(run))

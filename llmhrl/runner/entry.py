@@ -21,5 +21,9 @@ def main(cfg: DictConfig) -> float:
         result = train(cfg, run_dir())
     except UserError as e:  # a user's setting, a prior that cannot answer: its message, not a traceback
         raise SystemExit(f"Error: {e}") from None
-    print(json.dumps({k: result[k] for k in ("task", "method", "seed", "success_rate", "env_steps")}))
+    # the final evaluation's success and the run's training steps (eval.json's env_steps are the
+    # evaluation's own steps: beside success_rate they read as the steps trained)
+    print(json.dumps({**{k: result.get(k) for k in ("task", "method", "seed", "train_prior")},
+                      "success_rate": result["success_rate"], "eval_episodes": result.get("episodes"),
+                      "train_env_steps": result.get("train_env_steps")}))
     return result["success_rate"]
