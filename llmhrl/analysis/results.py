@@ -43,6 +43,9 @@ def results_page(sweep, out: Path, command: str, made_by: str | None = None, acc
             raise ValueError("a page over several directories needs its name (--page NAME)")
         name = sweeps[0].name
     out = Path(out)
+    # the code as it was before this page's own files were rewritten (a tracked page's figures
+    # rewritten first made every regenerated page say "+dirty")
+    written_by = code_version()
     runs = load_runs(sweeps, tasks)
     img = out / name
     written = make_figures(sweeps, img, accuracy_fn, tasks, runs=runs)  # raises if there are none
@@ -56,7 +59,7 @@ def results_page(sweep, out: Path, command: str, made_by: str | None = None, acc
                 if left else "")
              + f". Runs trained by code version {', '.join(f'`{v}`' for v in trained_by)}"
              + (" (`None`: before runs recorded it)" if "None" in trained_by else "")
-             + f"; page written by `{code_version()}`.", ""]
+             + f"; page written by `{written_by}`.", ""]
     if made_by:
         lines += [f"The sweep was made by `{made_by}`.", ""]
     priors = sorted({str(r["prior"]) for r in runs if r["prior"]})
