@@ -447,10 +447,11 @@ def test_a_local_llm_run_logs_no_litellm_info_and_reports_retries_once(server, c
     retries = [x for x in lines if "retry" in x and "rule-model" in x]
     # each retry once, in llmhrl's words, on the console and in the job log (same line twice)
     assert len({x.split("] ")[-1].split(" - ")[-1] for x in retries}) == 2, retries
-    # the run's own lines (console and train.log: what it is, progress every 5%, the result) are
-    # bounded, and everything else is a few lines, not a library's INFO flood
+    # the run's own lines (console and train.log: what it is, progress every 5% but at least 2 s
+    # apart, the result) are bounded, and everything else is a few lines, not a library's INFO flood
     own = [x for x in lines if "[llmhrl.run" in x or "unlock_reach/llmxhrl/local/s0: " in x]
-    assert 20 <= len(own) < 70, own
+    assert 6 <= len(own) < 70, own
+    assert any("steps (100%)" in x for x in own) and any("evaluation: success" in x for x in own), own
     assert len(lines) - len(own) < 40, [x for x in lines if x not in own]
     # the test can fail: litellm's own log is there when asked for
     loud = _local_run_log(server, tmp_path / "cache2", tmp_path / "loud", "prior.verbose=true")
