@@ -138,7 +138,7 @@ def test_warm_asks_the_decisions_training_asks():
     provider = _provider(cfg)
     assert provider.skill_text("pick:green:key") != "pick:green:key"  # the env's phrase style
     skills, ctx = prior_tools.contexts(cfg, "relevant")
-    warm = {provider.answer_key(q) for q in prior_tools.queries(skills, ctx)}
+    warm = {provider.answer_key(q) for q in ctx}
     keys = [provider.answer_key(q) for q, _ in decisions]
     assert len(set(keys)) > 3 and all(k in warm for k in keys)
     # dropping the decision's skills writes So far in the paper's strings: another prompt

@@ -336,12 +336,10 @@ class SmolLMPrior(PriorProvider):
 
             if self.threads:
                 torch.set_num_threads(int(self.threads))
-            # Loading initializes modules from torch's global random stream, which the learner
-            # samples its actions from: fork it, so a run's actions do not depend on when (or
-            # whether, with every answer cached) the model is loaded.
-            with torch.random.fork_rng(devices=[]):
-                tok, model = load(self.path, self.dtype, self.device)
-                self._scorer = Scorer(tok, model, self.batch_size)
+            # loading initializes modules from torch's global random stream; it runs within
+            # PriorProvider.answer, which leaves that stream as it was for the learner
+            tok, model = load(self.path, self.dtype, self.device)
+            self._scorer = Scorer(tok, model, self.batch_size)
         return self._scorer
 
     def p_yes(self, query: PriorQuery) -> np.ndarray:

@@ -32,10 +32,11 @@ def relevant_skills(goal: str, skills: Sequence[str]) -> list[str]:
 
 
 def contexts(cfg: DictConfig, scope: str = "all", max_goals: int | None = None
-             ) -> tuple[list[str], list[tuple[str, str]]]:
-    """(skills, every (goal, l_traj) pair): each goal of the task with each trajectory of up to
-    two skills, over the whole library (``scope=all``) or over the goal's skills
-    (``scope=relevant``). :func:`queries` gives them as the decisions training asks."""
+             ) -> tuple[list[str], list[PriorQuery]]:
+    """(skills, the decision of every (goal, l_traj) pair as training asks it): each goal of the
+    task with each trajectory of up to two skills, over the whole library (``scope=all``) or over
+    the goal's skills (``scope=relevant``). ``done`` names the trajectory's skills, from which a
+    local model's prompt writes them in its own words (phrases on MiniGrid)."""
     if scope not in ("all", "relevant"):
         raise ValueError(f"--scope must be all or relevant, got {scope!r}")
     env = build.option_env(cfg)
@@ -45,21 +46,14 @@ def contexts(cfg: DictConfig, scope: str = "all", max_goals: int | None = None
             f"cannot be enumerated ahead of training; train once with the cache on (every answer "
             f"is cached), then `llmhrl prior export` to share the answers")
     skills = list(env.library.descriptions)
+    skills_t = tuple(skills)
     goals = type(env.unwrapped).goal_texts()[: max_goals or None]
     out = []
     for goal in goals:
         pool = skills if scope == "all" else relevant_skills(goal, skills)
-        trajs = [format_traj(t) for t in ((), *((a,) for a in pool), *((a, b) for a in pool for b in pool))]
-        out += [(goal, t) for t in trajs]
+        trajs = ((), *((a,) for a in pool), *((a, b) for a in pool for b in pool))
+        out += [PriorQuery(goal, format_traj(t), skills_t, done=t) for t in trajs]
     return skills, out
-
-
-def queries(skills: Sequence[str], ctx: Sequence[tuple[str, str]]) -> list[PriorQuery]:
-    """The decisions of (goal, l_traj) contexts as training builds them (``done``: the skills of
-    l_traj, from which a local model's prompt writes them in its own words, e.g. as phrases)."""
-    skills_t = tuple(skills)
-    return [PriorQuery(goal, traj, skills_t, done=tuple(traj.split(", ")) if traj else ())
-            for goal, traj in ctx]
 
 
 def plan(cfg: DictConfig, scope: str = "all", max_goals: int | None = None,
@@ -68,8 +62,7 @@ def plan(cfg: DictConfig, scope: str = "all", max_goals: int | None = None,
     provider = build.prior_provider(cfg, preflight=False)
     if hasattr(provider, "answered"):  # a local model (smollm): one scoring pass per decision
         skills, ctx = contexts(cfg, scope, max_goals)
-        done = sum(provider.answered(q) for q in queries(skills, ctx)) \
-            if count_cached and len(ctx) <= 200_000 else None
+        done = sum(provider.answered(q) for q in ctx) if count_cached and len(ctx) <= 200_000 else None
         return {"prior": provider.name, "mode": "local model", "scope": scope, "contexts": len(ctx),
                 "requests": len(ctx), "already_cached": done, "to_send": len(ctx) - (done or 0),
                 "prompt_tokens_est": None, "completion_tokens_est": None, "cost_usd_est": 0.0,
@@ -80,13 +73,13 @@ def plan(cfg: DictConfig, scope: str = "all", max_goals: int | None = None,
     skills, ctx = contexts(cfg, scope, max_goals)
     per_ctx = 1 if provider.mode == "batched" else len(skills)
     total = len(ctx) * per_ctx
-    sample = provider.requests(*ctx[0], skills)[0][0]
+    sample = provider.requests(ctx[0].goal, ctx[0].traj, skills)[0][0]
     prompt_tokens = int(len(sample) / 4)  # about 4 characters per token
     completion_tokens = 2 * len(skills) if provider.mode == "batched" else 1
     cached = None
     if count_cached and provider.cache is not None and total <= 200_000:
         cached = sum(provider.key(prompt, params) in provider.cache
-                     for g, t in ctx for prompt, params in provider.requests(g, t, skills))
+                     for q in ctx for prompt, params in provider.requests(q.goal, q.traj, skills))
     todo = total - (cached or 0)
     price = None
     try:
@@ -110,8 +103,8 @@ def warm(cfg: DictConfig, scope: str = "all", max_goals: int | None = None,
     """Ask every question of every (goal, l_traj) once; answers land in the shared cache."""
     provider = build.prior_provider(cfg)
     skills, ctx = contexts(cfg, scope, max_goals)
-    for query in track(queries(skills, ctx), total=len(ctx), desc=f"warm {provider.name}",
-                       unit="context", enabled=progress):
+    for query in track(ctx, total=len(ctx), desc=f"warm {provider.name}", unit="context",
+                       enabled=progress):
         provider.answer(query)
     return {"prior": provider.name, "contexts": len(ctx), **provider.stats.as_metrics()}
 
