@@ -49,6 +49,27 @@ def _provider(cfg):
                                          "prior.cache=false"))
 
 
+def test_a_live_answer_loads_the_model_and_leaves_torchs_generator_as_it_was():
+    """Loading the model draws from torch's global generator (module initialization), which the
+    learner samples from; the first live answer loads it inside PriorProvider.answer, whose fork
+    leaves the generator as it was, so a run's actions do not depend on when the model loaded."""
+    import torch
+
+    provider = build.prior_provider(make_cfg("prior=smollm", "prior.cache=false", "prior.shipped=false"))
+    assert provider._scorer is None
+    load.cache_clear()  # as in a fresh process: the model is read by this answer
+    torch.manual_seed(1)
+    before = torch.get_rng_state().clone()
+    provider.answer(PriorQuery("open the locked green door and go to the blue box", "",
+                               ("pick:green:key", "unlock:green:door")))
+    assert provider._scorer is not None and provider.stats.live_calls == 1  # this answer loaded it
+    assert torch.equal(torch.get_rng_state(), before)
+    load.cache_clear()
+    torch.manual_seed(1)
+    load(str(shipped_model()), provider.dtype, "cpu")  # what the fork hides: loading alone moves it
+    assert not torch.equal(torch.get_rng_state(), before)
+
+
 @pytest.mark.parametrize("task,env", [("unlock_reach", "minigrid"), ("make_stone_pickaxe", "crafter")])
 def test_fast_path_equals_each_full_prompt_in_float32(task, env, f32):
     cfg, decisions = _decisions(task, env, 3)

@@ -60,17 +60,17 @@ def plan(cfg: DictConfig, scope: str = "all", max_goals: int | None = None,
          count_cached: bool = True) -> dict:
     """How many requests, tokens and dollars warming would take (nothing is sent)."""
     provider = build.prior_provider(cfg, preflight=False)
-    if hasattr(provider, "answered"):  # a local model (smollm): one scoring pass per decision
-        skills, ctx = contexts(cfg, scope, max_goals)
+    local = hasattr(provider, "answered")  # a local model (smollm): one scoring pass per decision
+    if not local and not hasattr(provider, "request"):
+        raise ValueError(f"prior={cfg.prior.name} has no cache to warm (it answers as fast as training "
+                         f"asks); warm a language-model prior (smollm, openai, litellm, local)")
+    skills, ctx = contexts(cfg, scope, max_goals)
+    if local:
         done = sum(provider.answered(q) for q in ctx) if count_cached and len(ctx) <= 200_000 else None
         return {"prior": provider.name, "mode": "local model", "scope": scope, "contexts": len(ctx),
                 "requests": len(ctx), "already_cached": done, "to_send": len(ctx) - (done or 0),
                 "prompt_tokens_est": None, "completion_tokens_est": None, "cost_usd_est": 0.0,
                 "provider": provider}
-    if not hasattr(provider, "request"):
-        raise ValueError(f"prior={cfg.prior.name} has no cache to warm (it answers as fast as training "
-                         f"asks); warm a language-model prior (smollm, openai, litellm, local)")
-    skills, ctx = contexts(cfg, scope, max_goals)
     per_ctx = 1 if provider.mode == "batched" else len(skills)
     total = len(ctx) * per_ctx
     sample = provider.requests(ctx[0].goal, ctx[0].traj, skills)[0][0]
