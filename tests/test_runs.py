@@ -259,8 +259,8 @@ def test_crowded_cores_are_named_before_a_run_of_several_threads():
     import os
 
     idle = build.busy_cores(0.3)
-    if idle + 0.6 > (os.cpu_count() or 1):  # the cores are busy already: a spin cannot show
-        pytest.skip(f"the machine is saturated ({idle:.1f} busy cores): no core left to measure a spin on")
+    if idle + 1.0 > (os.cpu_count() or 1):  # no whole core free: the spin would share one and not show
+        pytest.skip(f"the machine is busy ({idle:.1f} of {os.cpu_count()} cores): no free core to measure a spin on")
     spin = subprocess.Popen([sys.executable, "-c", "while True: pass"])
     try:
         time.sleep(0.3)
