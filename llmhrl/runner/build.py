@@ -6,6 +6,7 @@ import os
 import time
 from dataclasses import fields
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import torch
 from omegaconf import DictConfig, OmegaConf
@@ -13,9 +14,11 @@ from omegaconf import DictConfig, OmegaConf
 from llmhrl.devices import resolve_device
 from llmhrl.envs import TASKS, make_task
 from llmhrl.errors import UserError
-from llmhrl.learners.ppo import PPOConfig, PPOLearner
 from llmhrl.priors.base import PriorProvider, PriorQuery, p_cs
 from llmhrl.skills.option_env import OptionEnv
+
+if TYPE_CHECKING:  # the learners (TensorDict, TorchRL: about 2 s of imports) load when one is built
+    from llmhrl.learners.ppo import PPOLearner
 
 
 class ConfigError(UserError, ValueError):
@@ -340,6 +343,8 @@ def learner(cfg: DictConfig, env: OptionEnv) -> PPOLearner:
     """The high-level learner: PPO, or the IMPALA-style learner (its actors are built by
     :func:`collector`)."""
     if cfg.learner.name == "ppo":
+        from llmhrl.learners.ppo import PPOConfig, PPOLearner
+
         conf_cls, cls = PPOConfig, PPOLearner
     elif cfg.learner.name == "impala":
         from llmhrl.learners.impala import ImpalaConfig, ImpalaLearner
