@@ -36,7 +36,14 @@ TINY_TRAIN = {
     "++learner.epochs": "1", "++learner.num_actors": "1", "train.torch_threads": "1",
 }
 TINY_EPISODES = {"train.episodes": "4"}  # the tabular uArm runs (learner=qlearning)
-TINY_SWEEP = {"seed": "0", "hydra.launcher.n_jobs": "2"}  # a sweep: one seed, both cores
+# a sweep: one seed, its jobs one after another in the sweep's own process (joblib's n_jobs=1):
+# two worker processes cost about twice the CPU of a tiny sweep (each imports torch, TensorDict
+# and TorchRL: 19 s against 9 s for four UnlockReach jobs) on cores the other test worker uses.
+# Sweeps that start processes of their own (IMPALA's actors) keep two workers, so a job inside a
+# joblib worker is still run by a documented command; the parallel tests of the launcher are in
+# test_llm_prior (distinct queries asked once) and test_baselines_sweeps (shared directories, SIGTERM)
+TINY_SWEEP = {"seed": "0", "hydra.launcher.n_jobs": "1"}
+PARALLEL_SWEEP = {"hydra.launcher.n_jobs": "2"}  # IMPALA (learner=impala, the SkillHack presets)
 def _per_type_budgets(size: int) -> dict[str, str]:
     """Every per-type budget of conf/skills/learned.yaml set to ``size`` (a mapping override
     merges into the configured one, so each type is named)."""
@@ -180,16 +187,18 @@ def tiny(cmd: str, wd: Workdir) -> list[list[str]]:
             args = with_overrides(args, TINY_EPISODES)
         if "-m" in args or "--multirun" in args:
             args = with_overrides(args, TINY_SWEEP)
+            if _starts_processes(args):
+                args = with_overrides(args, PARALLEL_SWEEP)
             if any(a.startswith("experiment=") for a in args) and not any(a.startswith("method=") for a in args):
                 # a figure preset's every method runs in the FAST=1 tiny form of make reproduce-figures
                 args = with_overrides(args, {"method": "llmxhrl"})
             if "hydra/launcher=ray_cluster" in args:  # a local Ray, two jobs
                 args = with_overrides(args, {"task": "unlock_reach", "method": "vanilla,oracle",
                                              "+hydra.launcher.ray.init.num_cpus": "2"})
-                args.remove("hydra.launcher.n_jobs=2")
+                args = [a for a in args if not a.startswith("hydra.launcher.n_jobs=")]
             if "hydra/launcher=slurm" in args:  # the same plugin's local executor, two jobs
                 args = [a for a in args if not a.startswith("hydra.launcher.partition=")
-                        and a != "hydra.launcher.n_jobs=2"]
+                        and not a.startswith("hydra.launcher.n_jobs=")]
                 args[args.index("hydra/launcher=slurm")] = "hydra/launcher=submitit_local"
                 args = with_overrides(args, {"task": "unlock_reach", "method": "vanilla,oracle"})
                 return [[str(BIN / "llmhrl"), *args]] * 2  # the second finds both finished
@@ -203,6 +212,12 @@ def tiny(cmd: str, wd: Workdir) -> list[list[str]]:
     return [[str(BIN / "llmhrl"), *args]]
 
 
+def _starts_processes(args: list[str]) -> bool:
+    """A sweep whose jobs start processes of their own: IMPALA's actors (``learner=impala``, or a
+    SkillHack preset, whose tasks train with it)."""
+    return any(a == "learner=impala" or (a.startswith("experiment=") and "skillhack" in a) for a in args)
+
+
 def _tiny_make(args: list[str], wd: Workdir) -> list[str]:
     target = args[0]
     sweep = " ".join(f"{k}={v}" for k, v in {**TINY_TRAIN, **TINY_SWEEP}.items())
@@ -211,8 +226,10 @@ def _tiny_make(args: list[str], wd: Workdir) -> list[str]:
                  "ARGS=" + " ".join(f"{k}={v}" for k, v in TINY_PRETRAIN.items())]
     elif target == "prior-quality":  # every error rate, one method, one seed
         extra = [f"ARGS={sweep} method=llmxhrl", "PLOT_ARGS=--episodes 2"]
-    elif "FAST=1" in args:  # the Makefile's own PLOT_ARGS (--no-accuracy), as documented
-        extra = [f"ARGS={sweep}"]
+    elif "FAST=1" in args:  # the Makefile's own PLOT_ARGS (--no-accuracy), as documented; every
+        # preset's jobs in two joblib workers (its 44 jobs: 108 s of CPU so, 102 s one after another,
+        # and 65 s against 103 s of wall time on an idle machine)
+        extra = ["ARGS=" + " ".join(with_overrides(sweep.split(), PARALLEL_SWEEP))]
     else:
         extra = [f"ARGS={sweep}", "PLOT_ARGS=--episodes 2"]
     user = [a for a in args[1:] if not a.startswith("ARGS=")]

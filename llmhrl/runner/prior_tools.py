@@ -83,6 +83,8 @@ def plan(cfg: DictConfig, scope: str = "all", max_goals: int | None = None,
     todo = total - (cached or 0)
     price = None
     try:
+        if cfg.prior.name == "local":  # a server of one's own: litellm's price map has no price for
+            raise LookupError     # it, and importing litellm to find that out takes 4-5 s
         from llmhrl.priors.llm import _litellm
 
         model = build._litellm_model(cfg)
