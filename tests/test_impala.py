@@ -132,3 +132,38 @@ def test_impala_resumes_to_the_same_metrics(tiny_cfg, tmp_path, monkeypatch):
     assert torch.load(tmp_path / "cut" / "checkpoint.pt", weights_only=False)["iteration"] == 4
     undo()
     assert _strip(_impala(tiny_cfg, tmp_path / "cut")) == _strip(full)
+
+
+def _parts_that_check_where(container, mark, cwd):
+    """Runs in the actor: the learner's environment and directory of now, not those of the fork
+    server's start (an earlier run's); a mismatch kills the actor, and the learner says so."""
+    import os
+
+    assert (os.environ.get("LLMHRL_ACTOR_MARK"), os.getcwd()) == (mark, cwd), \
+        (os.environ.get("LLMHRL_ACTOR_MARK"), os.getcwd())
+    return build.actor_parts(container)
+
+
+def test_actors_start_in_the_learners_environment_and_directory(tiny_cfg, tmp_path, monkeypatch):
+    from omegaconf import OmegaConf
+
+    from llmhrl.learners.impala import ActorPool
+
+    cfg = tiny_cfg("learner=impala", "learner.num_actors=1", "prior=simulated")
+    container = OmegaConf.to_container(cfg, resolve=True)
+    env = build.option_env(cfg)
+    for k, mark in enumerate(("first", "second")):  # the second pool's actor forks from the same server
+        (tmp_path / mark).mkdir()
+        monkeypatch.chdir(tmp_path / mark)
+        monkeypatch.setenv("LLMHRL_ACTOR_MARK", mark)
+        pool = ActorPool(build.learner(cfg, env), _parts_that_check_where,
+                         (container, mark, str(tmp_path / mark)), 1, k)
+        try:
+            assert pool.collect(8)["reward"].shape[0] == 8
+        finally:
+            pool.close()
+    # an actor that dies while it starts is named, with what to do
+    pool = ActorPool(build.learner(cfg, env), _parts_that_check_where, (container, "third", str(tmp_path)), 1, 2)
+    with pytest.raises(RuntimeError, match="actor process 0 died .*rerun the same command"):
+        pool.collect(8)
+    pool.close()

@@ -27,6 +27,7 @@ exactly ``num_actors - 1`` updates, and a run's metrics do not depend on process
 from __future__ import annotations
 
 import multiprocessing as mp
+import os
 import pickle
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -38,6 +39,20 @@ from torchrl.objectives.value.functional import vtrace_advantage_estimate
 
 from llmhrl.learners.ppo import PPOConfig, PPOLearner
 from llmhrl.learners.rollout import Collector
+
+
+def _actor_context():
+    """Where actor processes start from: a fork server that has imported this module (torch,
+    TensorDict, TorchRL) and the runner's builders once, and forks each actor from that state, so
+    an actor does not import them again (about 4 s of CPU each); the server lives as long as the
+    process that started it, so the actors of later runs in it (a sweep's worker) fork from it
+    too. The server itself runs no torch op and holds no threads, so a fork of it is safe, unlike
+    a fork of the learner's process. ``spawn`` where there is no fork server (Windows)."""
+    if "forkserver" not in mp.get_all_start_methods():
+        return mp.get_context("spawn")
+    ctx = mp.get_context("forkserver")
+    ctx.set_forkserver_preload([__name__, "llmhrl.runner.build"])
+    return ctx
 
 
 @dataclass
@@ -148,7 +163,11 @@ def _recv_obj(conn):
     return pickle.loads(conn.recv_bytes())
 
 
-def _actor_main(conn, parts_fn: PartsFn, parts_args: tuple, seed: int, state: bytes | None) -> None:
+def _actor_main(conn, parts_fn: PartsFn, parts_args: tuple, seed: int, state: bytes | None,
+                environ: dict | None = None) -> None:
+    if environ is not None:  # the learner's environment now, as a spawned child has it (a fork
+        os.environ.clear()     # server's children inherit the server's, from when it started)
+        os.environ.update(environ)
     torch.set_num_threads(1)
     torch.manual_seed(seed)  # the actor's action sampling
     envs, learner, prior_fn, provider = parts_fn(*parts_args)
@@ -215,11 +234,12 @@ class ActorPool:
             # a joblib (loky) sweep worker: a spawned child would look for the parent's "loky"
             # start method, which the standard library does not know
             mp.set_start_method("spawn", force=True)
-        ctx = mp.get_context("spawn")  # no fork of a process that holds torch threads
+        ctx = _actor_context()
         for j in range(self.num_actors):
             parent, child = ctx.Pipe()
             p = ctx.Process(target=_actor_main, daemon=True,
-                            args=(child, self.parts_fn, self.parts_args, self.seed * 100 + j, self._states[j]))
+                            args=(child, self.parts_fn, self.parts_args, self.seed * 100 + j, self._states[j],
+                                  dict(os.environ)))
             p.start()
             child.close()
             self._conns.append(parent)
@@ -230,11 +250,15 @@ class ActorPool:
         try:
             out = _recv_obj(self._conns[j])
         except EOFError:
-            raise RuntimeError(f"actor process {j} died (exit code {self._procs[j].exitcode}); "
-                               f"rerun the same command to resume from the last checkpoint") from None
+            self._died(j)
         if isinstance(out, dict) and "error" in out:
             raise out["error"]
         return out
+
+    def _died(self, j: int):
+        self._procs[j].join(timeout=5)
+        raise RuntimeError(f"actor process {j} died (exit code {self._procs[j].exitcode}); "
+                           f"rerun the same command to resume from the last checkpoint") from None
 
     def close(self) -> None:
         for conn in self._conns:
@@ -260,7 +284,10 @@ class ActorPool:
         if self.awaiting:
             weights = self.learner.policy_state()
             for j in sorted(self.awaiting):
-                _send(self._conns[j], ("collect", weights, lam, steps))
+                try:
+                    _send(self._conns[j], ("collect", weights, lam, steps))
+                except (BrokenPipeError, ConnectionResetError):
+                    self._died(j)
             self.awaiting.clear()
         j, self.next = self.next, (self.next + 1) % self.num_actors
         out = self.buffer.pop(j) if j in self.buffer else self._recv(j)
