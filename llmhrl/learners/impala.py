@@ -37,22 +37,9 @@ import torch
 from tensordict import TensorDict
 from torchrl.objectives.value.functional import vtrace_advantage_estimate
 
+from llmhrl import forkserver
 from llmhrl.learners.ppo import PPOConfig, PPOLearner
 from llmhrl.learners.rollout import Collector
-
-
-def _actor_context():
-    """Where actor processes start from: a fork server that has imported this module (torch,
-    TensorDict, TorchRL) and the runner's builders once, and forks each actor from that state, so
-    an actor does not import them again (about 4 s of CPU each); the server lives as long as the
-    process that started it, so the actors of later runs in it (a sweep's worker) fork from it
-    too. The server itself runs no torch op and holds no threads, so a fork of it is safe, unlike
-    a fork of the learner's process. ``spawn`` where there is no fork server (Windows)."""
-    if "forkserver" not in mp.get_all_start_methods():
-        return mp.get_context("spawn")
-    ctx = mp.get_context("forkserver")
-    ctx.set_forkserver_preload([__name__, "llmhrl.runner.build"])
-    return ctx
 
 
 @dataclass
@@ -165,9 +152,7 @@ def _recv_obj(conn):
 
 def _actor_main(conn, parts_fn: PartsFn, parts_args: tuple, seed: int, state: bytes | None,
                 environ: dict | None = None) -> None:
-    if environ is not None:  # the learner's environment now, as a spawned child has it (a fork
-        os.environ.clear()     # server's children inherit the server's, from when it started)
-        os.environ.update(environ)
+    forkserver.adopt(environ)  # the learner's environment now, not the fork server's
     torch.set_num_threads(1)
     torch.manual_seed(seed)  # the actor's action sampling
     envs, learner, prior_fn, provider = parts_fn(*parts_args)
@@ -234,7 +219,8 @@ class ActorPool:
             # a joblib (loky) sweep worker: a spawned child would look for the parent's "loky"
             # start method, which the standard library does not know
             mp.set_start_method("spawn", force=True)
-        ctx = _actor_context()
+        # each actor forks from a server that imported this module and the builders once
+        ctx = forkserver.context([__name__, "llmhrl.runner.build"])
         for j in range(self.num_actors):
             parent, child = ctx.Pipe()
             p = ctx.Process(target=_actor_main, daemon=True,

@@ -19,6 +19,7 @@ from __future__ import annotations
 import copy
 import json
 import logging
+import os
 import shutil
 import time
 from dataclasses import fields
@@ -28,6 +29,7 @@ import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 
+from llmhrl import forkserver
 from llmhrl.envs import make_task
 from llmhrl.learners.ppo import PPOConfig, PPOLearner
 from llmhrl.learners.rollout import Collector
@@ -149,7 +151,6 @@ def _pretrain_worker(container: dict, name: str, out: str) -> dict:
 
 
 def _pretrain_parallel(cfg: DictConfig, types: list[str], out: Path, jobs: int) -> dict[str, dict]:
-    import multiprocessing as mp
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
     deps = _order(settings(cfg), types)
@@ -158,7 +159,9 @@ def _pretrain_parallel(cfg: DictConfig, types: list[str], out: Path, jobs: int) 
         container["train"]["torch_threads"] = max(1, build._cores() // jobs)
     metas: dict[str, dict] = {}
     running: dict = {}
-    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("spawn"))
+    # each worker forks from a server that imported this module once (llmhrl/forkserver.py)
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=forkserver.context([__name__]),
+                               initializer=forkserver.adopt, initargs=(dict(os.environ),))
     try:
         while len(metas) < len(types):
             for t in types:
