@@ -62,7 +62,7 @@ def test_results_page_numbers_are_the_runs_eval_json(tmp_path):
 
     sweep = tmp_path / "sweep"
     r = run_cli("train", "-m", "task=unlock_reach", "method=vanilla,oracle", "seed=0,1", *TINY,
-                "hydra.launcher.n_jobs=2", "train.torch_threads=1", f"hydra.sweep.dir={sweep}")
+                "hydra.launcher.n_jobs=1", "train.torch_threads=1", f"hydra.sweep.dir={sweep}")  # in-process
     assert r.returncode == 0, r.stderr[-3000:]
     page = results_page(sweep, tmp_path / "docs", command="llmhrl results sweep")
     text = page.read_text()
