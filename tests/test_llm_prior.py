@@ -344,7 +344,9 @@ def test_multirun_asks_each_distinct_query_once(server, cache_dir, tmp_path):
     live = [_rows(d)[-1]["prior_live_calls"] for d in sorted((tmp_path / "a").glob("*_seed*"))]
     assert sum(live) == len(server.counts) and len(live) == 2
     sent = sum(server.counts.values())
-    r = subprocess.run([sys.executable, "-m", "llmhrl.cli", *args, f"hydra.sweep.dir={tmp_path}/b"],
+    # the same sweep again, its jobs in-process (n_jobs=1): the answers come from the shared cache
+    r = subprocess.run([sys.executable, "-m", "llmhrl.cli", *args, "hydra.launcher.n_jobs=1",
+                        f"hydra.sweep.dir={tmp_path}/b"],
                        capture_output=True, text=True, timeout=600, env=env)
     assert r.returncode == 0, r.stderr[-3000:]
     rows = [_rows(d)[-1] for d in sorted((tmp_path / "b").glob("*_seed*"))]
@@ -441,7 +443,7 @@ def _local_run_log(server, cache_dir, out, *extra):
 
 def test_a_local_llm_run_logs_no_litellm_info_and_reports_retries_once(server, cache_dir, tmp_path):
     server.fail_next = [500, 503]
-    lines = _local_run_log(server, cache_dir, tmp_path / "quiet")
+    lines = _local_run_log(server, cache_dir, tmp_path / "quiet", "prior.backoff=0.05")  # retry soon
     assert len(server.counts) > 10  # the run did talk to the model
     assert not [x for x in lines if "LiteLLM" in x or "HTTP Request" in x], lines[:20]
     retries = [x for x in lines if "retry" in x and "rule-model" in x]
@@ -454,7 +456,8 @@ def test_a_local_llm_run_logs_no_litellm_info_and_reports_retries_once(server, c
     assert any("steps (100%)" in x for x in own) and any("evaluation: success" in x for x in own), own
     assert len(lines) - len(own) < 40, [x for x in lines if x not in own]
     # the test can fail: litellm's own log is there when asked for
-    loud = _local_run_log(server, tmp_path / "cache2", tmp_path / "loud", "prior.verbose=true")
+    loud = _local_run_log(server, tmp_path / "cache2", tmp_path / "loud", "prior.verbose=true",
+                          "train.env_steps=100")
     assert any("LiteLLM" in x for x in loud)
 
 
