@@ -18,3 +18,10 @@ def resolve_device(device: str, setting: str = "device") -> str:
     if device not in ("cpu", "cuda"):
         raise ValueError(f"{setting} must be auto, cpu or cuda, got {device!r}")
     return device
+
+
+def check_device(device: str, setting: str = "device") -> None:
+    """The errors of :func:`resolve_device`, without importing torch where none can occur
+    (``auto`` and ``cpu``): a config check runs before torch is imported."""
+    if str(device) not in ("auto", "cpu"):
+        resolve_device(device, setting)

@@ -151,3 +151,22 @@ def test_the_learned_crafter_settings_come_with_the_task_on_those_skills():
     assert task_skills_settings(mine) == ("conf/_task_skills/make_stone_pickaxe_learned.yaml", {
         "task.env_steps": 300000, "learner.gamma": 0.99, "learner.bootstrap_truncated": False})
     assert task_skills_settings(planner) is None and task_skills_settings(other) is None
+
+
+def test_a_configs_error_comes_before_torch_is_imported(tmp_path):
+    """`llmhrl train` checks the config (here a missing API key and a task of another env)
+    before it imports torch, TensorDict and TorchRL: the error comes in about a second."""
+    import os
+    import subprocess
+    import sys
+
+    code = ("import sys; sys.argv = ['llmhrl train', *sys.argv[1:]]\n"
+            "from llmhrl.runner.entry import main\n"
+            "try:\n    main()\n"
+            "except SystemExit as e:\n    print(sorted(m for m in ('torch', 'tensordict', 'torchrl') if m in sys.modules), e)\n")
+    env = {k: v for k, v in os.environ.items() if k != "OPENAI_API_KEY"}
+    for args, error in ((["prior=openai"], "export OPENAI_API_KEY"),
+                        (["task=make_stone_pickaxe"], "run with env=crafter")):
+        r = subprocess.run([sys.executable, "-c", code, *args, f"hydra.run.dir={tmp_path}"], capture_output=True,
+                           text=True, env=env, timeout=120)
+        assert r.stdout.startswith("[] Error: ") and error in r.stdout, (r.stdout, r.stderr[-2000:])

@@ -10,9 +10,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, fields
+from typing import TYPE_CHECKING
 
 import numpy as np
-import torch
+
+if TYPE_CHECKING:  # torch is imported where it is used: a config check needs none of it
+    import torch
 
 
 @dataclass(frozen=True)
@@ -61,6 +64,8 @@ class PriorStats:
 
 def p_cs(F: np.ndarray | torch.Tensor) -> torch.Tensor:
     """The common-sense prior of the paper: ``p_CS = log_softmax(F_LLM)`` over the skills."""
+    import torch
+
     return torch.log_softmax(torch.as_tensor(F, dtype=torch.float32), dim=-1)
 
 
@@ -95,6 +100,8 @@ class PriorProvider:
             # draw their initial weights) leaves torch's global generator as it was: the learner
             # samples from it, so a run's actions must not depend on whether its process had
             # already loaded the model (a sweep's second job in one worker process did)
+            import torch
+
             with torch.random.fork_rng(devices=[]):
                 F = np.asarray(self._answer(query), dtype=np.float32)
             if F.shape != (len(query.skills),):

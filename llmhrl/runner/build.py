@@ -8,16 +8,17 @@ from dataclasses import fields
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import torch
 from omegaconf import DictConfig, OmegaConf
 
-from llmhrl.devices import resolve_device
+from llmhrl.devices import check_device, resolve_device
 from llmhrl.envs import TASKS, make_task
 from llmhrl.errors import UserError
 from llmhrl.priors.base import PriorProvider, PriorQuery, p_cs
 from llmhrl.skills.option_env import OptionEnv
 
-if TYPE_CHECKING:  # the learners (TensorDict, TorchRL: about 2 s of imports) load when one is built
+if TYPE_CHECKING:  # torch and the learners (TensorDict, TorchRL) load when a part is built that
+    import torch  # needs them, so check() (a config's errors) runs before any of it
+
     from llmhrl.learners.ppo import PPOLearner
 
 
@@ -111,7 +112,7 @@ def check(cfg: DictConfig) -> None:
     else:
         _whole(cfg, "train.env_steps", 1, " (a budget in primitive environment steps)")
     try:
-        resolve_device(OmegaConf.select(cfg, "train.device", default="auto"), "train.device")
+        check_device(OmegaConf.select(cfg, "train.device", default="auto"), "train.device")
     except ValueError as e:
         raise ConfigError(str(e)) from None
     if cfg.method.get("policy", "learned") not in ("learned", "oracle", "saycan"):
@@ -130,7 +131,7 @@ def check(cfg: DictConfig) -> None:
             elif not Path(str(cfg.prior.path)).expanduser().exists():
                 raise FileNotFoundError(f"prior.path={cfg.prior.path} does not exist (a GGUF file or a "
                                         f"transformers model directory)")
-            resolve_device(str(cfg.prior.device), "prior.device")
+            check_device(str(cfg.prior.device), "prior.device")
             skill_text(_skill_text_style(cfg))
             _shipped_file(cfg.prior.get("shipped", True), None)
         except (FileNotFoundError, ValueError) as e:
@@ -481,6 +482,8 @@ def _auto_threads() -> int:
 
 
 def set_threads(n: int) -> None:
+    import torch
+
     torch.set_num_threads(int(n))
     os.environ.setdefault("OMP_NUM_THREADS", str(n))
     keep_freed_memory()

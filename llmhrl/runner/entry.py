@@ -15,9 +15,12 @@ from llmhrl.runner.conf import CONF_DIR
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="config")
 def main(cfg: DictConfig) -> float:
     from llmhrl.errors import UserError
-    from llmhrl.runner.train import run_dir, train
+    from llmhrl.runner import build
 
     try:
+        build.check(cfg)  # a config's errors (a missing API key, a task of another env) before
+        from llmhrl.runner.train import run_dir, train  # torch and the learners are imported
+
         result = train(cfg, run_dir())
     except UserError as e:  # a user's setting, a prior that cannot answer: its message, not a traceback
         raise SystemExit(f"Error: {e}") from None
