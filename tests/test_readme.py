@@ -36,6 +36,9 @@ TINY_TRAIN = {
     "++learner.epochs": "1", "++learner.num_actors": "1", "train.torch_threads": "1",
 }
 TINY_EPISODES = {"train.episodes": "4"}  # the tabular uArm runs (learner=qlearning)
+# a run whose prior is a model behind HTTP (the loopback server; a replay of its answers, which
+# must retrace the recorded run's decisions, so the same budget): 300 steps asked it 1,375 questions
+TINY_LLM_TRAIN = {"train.env_steps": "100"}
 # a sweep: one seed, its jobs one after another in the sweep's own process (joblib's n_jobs=1):
 # two worker processes cost about twice the CPU of a tiny sweep (each imports torch, TensorDict
 # and TorchRL: 19 s against 9 s for four UnlockReach jobs) on cores the other test worker uses.
@@ -183,6 +186,8 @@ def tiny(cmd: str, wd: Workdir) -> list[list[str]]:
         args = with_overrides(args, {"prior.model": _documented_local_model()})
     if args[0] == "train":
         args = with_overrides(args, TINY_TRAIN)
+        if any(a in (f"prior={p}" for p in ("local", "openai", "litellm", "replay")) for a in args):
+            args = with_overrides(args, TINY_LLM_TRAIN)
         if "learner=qlearning" in args or "env=uarm" in args:
             args = with_overrides(args, TINY_EPISODES)
         if "-m" in args or "--multirun" in args:
