@@ -28,6 +28,7 @@ def rule_answer(goal: str, done: str, skill: str) -> bool:
 class FakeLLMServer:
     def __init__(self):
         self.counts: Counter[str] = Counter()
+        self.gets = 0
         self.fail_next: list[int] = []  # HTTP status codes for the next requests
         self.delay = 0.0
         self.garbage = False
@@ -48,6 +49,8 @@ class FakeLLMServer:
                 self.wfile.write(data)
 
             def do_GET(self):
+                with server.lock:
+                    server.gets += 1  # the preflight check's GET /models
                 self._send(200, {"object": "list", "data": [{"id": "rule-model", "object": "model"}]})
 
             def do_POST(self):

@@ -471,3 +471,19 @@ def test_counters_of_an_older_checkpoint_read_zero():
     m = old.as_metrics()
     assert m["prior_shipped_hits"] == 0 and m["prior_queries"] == 3
     assert set(m) == {f"prior_{k}" for k in PriorStats().__dict__}
+
+
+def test_a_run_reaches_the_server_once_before_it_trains(server, cache_dir, tmp_path):
+    """`llmhrl train prior=local` checks that the server answers once (GET /models), before it
+    imports the training stack; building the run's prior does not ask again."""
+    env = {**os.environ, "LLMHRL_CACHE_DIR": str(cache_dir)}
+    for learner in ("ppo", "impala"):  # IMPALA's actor builds its own prior: no check of its own either
+        before = server.gets
+        r = subprocess.run([sys.executable, "-m", "llmhrl.cli", "train", "prior=local",
+                            f"prior.api_base={server.url}", "prior.model=rule-model", "prior.mode=batched",
+                            f"learner={learner}", *TINY, "train.env_steps=100", "++learner.num_actors=1",
+                            f"hydra.run.dir={tmp_path / learner}"],
+                           capture_output=True, text=True, timeout=300, env=env)
+        assert r.returncode == 0, r.stderr[-3000:]
+        assert server.gets - before == 1, (learner, server.gets - before)
+    assert sum(server.counts.values()) > 0  # the runs did ask the model

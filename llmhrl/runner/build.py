@@ -381,7 +381,7 @@ def actor_parts(container: dict):
     cfg.train.device = "cpu"  # actors step envs on the CPU; train.device is the learner's
     envs = [option_env(cfg) for _ in range(int(cfg.learner.num_envs))]
     learner_ = learner(cfg, envs[0])
-    provider = prior_provider(cfg) if cfg.method.use_prior else None
+    provider = prior_provider(cfg, preflight=False) if cfg.method.use_prior else None  # the learner checked it
     fn = prior_fn(provider, envs[0].library.descriptions) if provider is not None else None
     return envs, learner_, fn, provider
 

@@ -21,7 +21,7 @@ def main(cfg: DictConfig) -> float:
         build.check(cfg)  # a config's errors (a missing API key, a task of another env) before
         from llmhrl.runner.train import run_dir, train  # torch and the learners are imported
 
-        result = train(cfg, run_dir())
+        result = train(cfg, run_dir(), checked=True)
     except UserError as e:  # a user's setting, a prior that cannot answer: its message, not a traceback
         raise SystemExit(f"Error: {e}") from None
     # the final evaluation's success and the run's training steps (eval.json's env_steps are the

@@ -40,7 +40,7 @@ def train_tabular(cfg: DictConfig, out: Path, progress_log=None) -> dict:
     env = build.option_env(cfg)
     skills = tuple(env.library.descriptions)
     learner = make_learner(cfg, env.n_actions)
-    provider = build.prior_provider(cfg) if cfg.method.use_prior else None
+    provider = build.prior_provider(cfg, preflight=False) if cfg.method.use_prior else None  # train() checked it
     episodes = int(cfg.train.episodes)
     rng = np.random.default_rng(cfg.seed)
     start, ckpt, metrics = 0, out / "checkpoint.pt", out / "metrics.jsonl"

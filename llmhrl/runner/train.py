@@ -38,13 +38,18 @@ def run_dir() -> Path:
         return Path.cwd()
 
 
-def train(cfg: DictConfig, out: Path) -> dict:
+def train(cfg: DictConfig, out: Path, checked: bool = False) -> dict:
     """Train one run into ``out``; returns the evaluation dict.
+
+    The config is checked first (:func:`build.check`, which also reaches an LLM prior's server
+    once), unless ``checked``: the entry point checks it before importing this module. The run's
+    parts are then built without checking the prior's access again.
 
     The run directory is locked while a process works in it: two jobs of a sweep that share a
     directory (a method that builds no prior, swept over prior settings) run one after the
     other, and the second finds the first's eval.json and skips."""
-    build.check(cfg)
+    if not checked:
+        build.check(cfg)
     out.mkdir(parents=True, exist_ok=True)
     with (out / ".lock").open("w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
@@ -87,7 +92,7 @@ def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
     envs = [build.option_env(cfg) for _ in range(1 if async_actors else cfg.learner.num_envs)]
     skills = envs[0].library.descriptions
     learner = build.learner(cfg, envs[0])
-    provider = build.prior_provider(cfg) if cfg.method.use_prior else None
+    provider = build.prior_provider(cfg, preflight=False) if cfg.method.use_prior else None
     prior_fn = build.prior_fn(provider, skills) if provider and not async_actors else None
     collector = build.collector(cfg, learner, None if async_actors else envs)
     gen = torch.Generator().manual_seed(cfg.seed)
@@ -186,7 +191,7 @@ def _close(collector) -> None:
 def run_fixed(cfg: DictConfig, out: Path) -> dict:
     """A baseline that does not learn (oracle, saycan): evaluated only, as the paper's lines."""
     t0 = time.perf_counter()
-    provider = build.prior_provider(cfg) if cfg.method.use_prior else None
+    provider = build.prior_provider(cfg, preflight=False) if cfg.method.use_prior else None
     result = evaluate_fixed(build.option_env(cfg, shaped=False), cfg.method.policy, cfg.eval.episodes,
                             cfg.seed, provider)
     return write_eval(out, cfg, result, provider, 0, t0)
