@@ -39,6 +39,7 @@ TINY_EPISODES = {"train.episodes": "4"}  # the tabular uArm runs (learner=qlearn
 # a run whose prior is a model behind HTTP (the loopback server; a replay of its answers, which
 # must retrace the recorded run's decisions, so the same budget): 300 steps asked it 1,375 questions
 TINY_LLM_TRAIN = {"train.env_steps": "100"}
+HTTP_PRIORS = {"prior=local", "prior=openai", "prior=litellm", "prior=replay"}
 # a sweep: one seed, its jobs one after another in the sweep's own process (joblib's n_jobs=1):
 # two worker processes cost about twice the CPU of a tiny sweep (each imports torch, TensorDict
 # and TorchRL: 19 s against 9 s for four UnlockReach jobs) on cores the other test worker uses.
@@ -186,7 +187,7 @@ def tiny(cmd: str, wd: Workdir) -> list[list[str]]:
         args = with_overrides(args, {"prior.model": _documented_local_model()})
     if args[0] == "train":
         args = with_overrides(args, TINY_TRAIN)
-        if any(a in (f"prior={p}" for p in ("local", "openai", "litellm", "replay")) for a in args):
+        if HTTP_PRIORS & set(args):
             args = with_overrides(args, TINY_LLM_TRAIN)
         if "learner=qlearning" in args or "env=uarm" in args:
             args = with_overrides(args, TINY_EPISODES)
@@ -234,7 +235,7 @@ def _tiny_make(args: list[str], wd: Workdir) -> list[str]:
     elif "FAST=1" in args:  # the Makefile's own PLOT_ARGS (--no-accuracy), as documented; every
         # preset's jobs in two joblib workers (its 44 jobs: 108 s of CPU so, 102 s one after another,
         # and 65 s against 103 s of wall time on an idle machine)
-        extra = ["ARGS=" + " ".join(with_overrides(sweep.split(), PARALLEL_SWEEP))]
+        extra = ["ARGS=" + " ".join(f"{k}={v}" for k, v in {**TINY_TRAIN, **TINY_SWEEP, **PARALLEL_SWEEP}.items())]
     else:
         extra = [f"ARGS={sweep}", "PLOT_ARGS=--episodes 2"]
     user = [a for a in args[1:] if not a.startswith("ARGS=")]

@@ -216,8 +216,8 @@ class ActorPool:
     # -- processes -----------------------------------------------------------------------
     def _start(self) -> None:
         if mp.get_start_method(allow_none=True) not in (None, "spawn", "fork", "forkserver"):
-            # a joblib (loky) sweep worker: a spawned child would look for the parent's "loky"
-            # start method, which the standard library does not know
+            # a joblib (loky) sweep worker: the fork server (or a spawned child) would look for
+            # the parent's "loky" start method, which the standard library does not know
             mp.set_start_method("spawn", force=True)
         # each actor forks from a server that imported this module and the builders once
         ctx = forkserver.context([__name__, "llmhrl.runner.build"])
@@ -236,15 +236,16 @@ class ActorPool:
         try:
             out = _recv_obj(self._conns[j])
         except EOFError:
-            self._died(j)
+            raise self._died(j) from None
         if isinstance(out, dict) and "error" in out:
             raise out["error"]
         return out
 
-    def _died(self, j: int):
+    def _died(self, j: int) -> RuntimeError:
+        """The error for actor ``j``, whose pipe closed (read or written): it has exited."""
         self._procs[j].join(timeout=5)
-        raise RuntimeError(f"actor process {j} died (exit code {self._procs[j].exitcode}); "
-                           f"rerun the same command to resume from the last checkpoint") from None
+        return RuntimeError(f"actor process {j} died (exit code {self._procs[j].exitcode}); "
+                            f"rerun the same command to resume from the last checkpoint")
 
     def close(self) -> None:
         for conn in self._conns:
@@ -273,7 +274,7 @@ class ActorPool:
                 try:
                     _send(self._conns[j], ("collect", weights, lam, steps))
                 except (BrokenPipeError, ConnectionResetError):
-                    self._died(j)
+                    raise self._died(j) from None
             self.awaiting.clear()
         j, self.next = self.next, (self.next + 1) % self.num_actors
         out = self.buffer.pop(j) if j in self.buffer else self._recv(j)

@@ -81,23 +81,26 @@ def plan(cfg: DictConfig, scope: str = "all", max_goals: int | None = None,
         cached = sum(provider.key(prompt, params) in provider.cache
                      for q in ctx for prompt, params in provider.requests(q.goal, q.traj, skills))
     todo = total - (cached or 0)
-    price = None
-    try:
-        if cfg.prior.name == "local":  # a server of one's own: litellm's price map has no price for
-            raise LookupError     # it, and importing litellm to find that out takes 4-5 s
-        from llmhrl.priors.llm import _litellm
-
-        model = build._litellm_model(cfg)
-        p_cost, c_cost = _litellm().cost_per_token(model=model, prompt_tokens=prompt_tokens * todo,
-                                                   completion_tokens=completion_tokens * todo)
-        price = float(p_cost + c_cost)
-    except Exception:
-        price = None
+    # a server of one's own (prior=local) has no price in litellm's map, and importing litellm
+    # to find that out takes 4-5 s
+    price = None if cfg.prior.name == "local" else _price(cfg, prompt_tokens * todo, completion_tokens * todo)
     return {"prior": provider.name, "mode": provider.mode, "scope": scope,
             "contexts": len(ctx), "requests": total, "already_cached": cached,
             "to_send": todo, "prompt_tokens_est": prompt_tokens * todo,
             "completion_tokens_est": completion_tokens * todo,
             "cost_usd_est": price, "provider": provider}
+
+
+def _price(cfg: DictConfig, prompt_tokens: int, completion_tokens: int) -> float | None:
+    """Dollars for these tokens by litellm's price map; None where it has no price."""
+    try:
+        from llmhrl.priors.llm import _litellm
+
+        p_cost, c_cost = _litellm().cost_per_token(model=build._litellm_model(cfg), prompt_tokens=prompt_tokens,
+                                                   completion_tokens=completion_tokens)
+        return float(p_cost + c_cost)
+    except Exception:
+        return None
 
 
 def warm(cfg: DictConfig, scope: str = "all", max_goals: int | None = None,
