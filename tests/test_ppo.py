@@ -249,7 +249,7 @@ def test_goal_cache_gives_the_uncached_logits_and_empties_when_parameters_change
             text = goals[torch.as_tensor(rng.randint(0, int(rng.randint(1, 10)), b))]
             h, bias = torch.randn(b, 32), torch.randn(b, 7)
             assert torch.equal(net(h, text, bias, cache), net(h, text, bias))
-    assert 0 < len(cache) <= 9
+    assert 0 < sum(isinstance(k, bytes) for k in cache) <= 9  # one [A, H] slice per goal
 
     cfg_, envs, learner, collector, prior = _setup(tiny_cfg)
     batch = collector.collect(8, prior, lam=0.5)
@@ -270,6 +270,40 @@ def test_goal_cache_gives_the_uncached_logits_and_empties_when_parameters_change
         (plain - plain.logsumexp(-1, keepdim=True)).gather(-1, acted["action"][:, None]).squeeze(-1))
     learner.load_state_dict(state)  # back to the parameters before the update
     assert not learner._goal_cache
+
+
+@pytest.mark.parametrize("skill_head", [True, False])
+def test_loss_terms_are_clip_ppo_loss_bit_for_bit(tiny_cfg, skill_head):
+    """The update's loss (computed on the tensors) gives TorchRL's ClipPPOLoss terms and, from
+    their sum, the same gradients bit for bit: on fresh data (ratio 1) and after steps that
+    move the policy far enough for the clipping to act."""
+    cfg, envs, learner, collector, prior = _setup(tiny_cfg)
+    if not skill_head:
+        cfg = tiny_cfg("prior=simulated", "learner.skill_head=false")
+        learner = build.learner(cfg, envs[0])
+        collector = Collector(envs, learner, envs[0].n_actions, seed=0)
+    batch = collector.collect(16, prior, lam=0.7)
+    learner.advantages(batch, learner.value(learner.obs_td(collector.obs)))
+    flat = batch.reshape(-1).select(*learner.loss_keys)
+    for group in learner.optim.param_groups:
+        group["lr"] = 0.02  # large steps: the ratios leave the clip range
+    gen = torch.Generator().manual_seed(0)
+    clipped = []
+    for step in range(6):
+        mb = flat[torch.randperm(flat.batch_size[0], generator=gen)[:32]]
+        grads = []
+        for terms in (learner.loss_td(mb), learner.loss_terms({k: mb[k] for k in learner.loss_keys})):
+            learner.optim.zero_grad()
+            (terms["loss_objective"] + terms["loss_critic"] + terms["loss_entropy"]).backward()
+            grads.append([p.grad.clone() for p in learner.params])
+            if len(grads) == 1:
+                ref = terms
+        for k in ("loss_objective", "loss_critic", "loss_entropy", "entropy", "clip_fraction", "kl_approx"):
+            assert torch.equal(terms[k].reshape(()), ref[k].reshape(())), (step, k)
+        assert all(torch.equal(a, b) for a, b in zip(*grads)), step
+        clipped.append(float(ref["clip_fraction"]))
+        learner.optim.step()
+    assert clipped[0] == 0.0 and max(clipped) > 0.0
 
 
 def test_sampling_draws_what_multinomial_draws():

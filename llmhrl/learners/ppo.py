@@ -78,12 +78,14 @@ class ObsEncoder(nn.Module):
                 nn.init.normal_(m.weight, std=0.1)
         self.ndims = [len(spec[k][0]) for k in self.keys]
 
-    def forward(self, *obs: torch.Tensor) -> torch.Tensor:
+    def forward(self, *obs: torch.Tensor, cache: dict | None = None) -> torch.Tensor:
+        """``cache`` (collection only, emptied whenever the parameters change) keeps the
+        combined cell tables from one call to the next."""
         parts = []
         for k, nd, x in zip(self.keys, self.ndims, obs):
             x = x.long()
             if self.grid[k]:
-                e = self._cells(self.embeds[k], x)
+                e = self._cells(self.embeds[k], x, cache, k)
                 parts.append(e.flatten(start_dim=e.dim() - nd))
             else:
                 e = self.embeds[k](x)
@@ -91,7 +93,8 @@ class ObsEncoder(nn.Module):
         return torch.cat(parts, dim=-1)
 
     @staticmethod
-    def _cells(tables: nn.ModuleList, x: torch.Tensor) -> torch.Tensor:
+    def _cells(tables: nn.ModuleList, x: torch.Tensor, cache: dict | None = None,
+               key: str = "") -> torch.Tensor:
         """The sum of each channel's embedding, ``t0[x0] + t1[x1] + ...``, for every cell.
 
         Where the channels' tables are small, it is one lookup in the table of every combination,
@@ -100,17 +103,26 @@ class ObsEncoder(nn.Module):
         instead of one per channel. The parameters are the channels' tables either way."""
         sizes = [t.num_embeddings for t in tables]
         if len(tables) > 1 and math.prod(sizes) <= _MAX_COMBINED_ROWS:
-            combined, index = None, None
-            for c, table in enumerate(tables):
-                w = table.weight.view(*(1,) * c, sizes[c], *(1,) * (len(tables) - c - 1), -1)
-                combined = w if combined is None else combined + w
-                index = x[..., c] if index is None else index * sizes[c] + x[..., c]
+            combined = None if cache is None else cache.get(("cells", key))
+            if combined is None:
+                for c, table in enumerate(tables):
+                    w = table.weight.view(*(1,) * c, sizes[c], *(1,) * (len(tables) - c - 1), -1)
+                    combined = w if combined is None else combined + w
+                combined = combined.reshape(-1, combined.shape[-1])
+                if cache is not None:
+                    cache[("cells", key)] = combined
+            index = x[..., 0]
+            for c in range(1, len(sizes)):
+                index = index * sizes[c] + x[..., c]
             # what each lookup would raise (amax over rows: amin over dims is 20x slower than min)
             if bool((x.min() < 0) | (x.reshape(-1, len(sizes)).amax(0) >= x.new_tensor(sizes)).any()):
                 raise IndexError(f"an observation channel is outside its table (sizes {sizes})")
-            return _lookup(combined.reshape(-1, combined.shape[-1]), index)
+            return _lookup(combined, index)
         return sum(table(x[..., c]) for c, table in enumerate(tables))
 
+
+# ClipPPOLoss's floor for the advantages' standard deviation (torchrl's _standardize)
+_STD_EPS = torch.finfo(torch.float).resolution
 
 # the largest table of channel combinations built (MiniGrid's type x color x state is 198 rows)
 _MAX_COMBINED_ROWS = 4096
@@ -168,8 +180,8 @@ class Trunk(nn.Module):
         self.encoder = ObsEncoder(spec, cfg.embed_dim)
         self.net = nn.Sequential(nn.Linear(self.encoder.out_dim, cfg.hidden), nn.Tanh())
 
-    def forward(self, *obs: torch.Tensor) -> torch.Tensor:
-        return self.net(self.encoder(*obs))
+    def forward(self, *obs: torch.Tensor, cache: dict | None = None) -> torch.Tensor:
+        return self.net(self.encoder(*obs, cache=cache))
 
 
 class PolicyNet(nn.Module):
@@ -212,8 +224,15 @@ class PolicyNet(nn.Module):
         # A batch holds few distinct goals (a task has one, or one per layout): everything that
         # depends on the goal and the skill only is computed once per distinct goal, and each
         # state picks its goal's row.
-        goals, which = distinct_rows(text)
-        per_goal = self.per_goal(goals) if goal_cache is None else self._cached(goals, goal_cache)
+        if goal_cache is None:
+            goals, which = distinct_rows(text)
+            per_goal = self.per_goal(goals)
+        else:  # the envs' goals change only where an episode ends
+            key = ("text", text.shape, text.cpu().numpy().tobytes())
+            if key not in goal_cache:
+                goals, which = distinct_rows(text)
+                goal_cache[key] = (self._cached(goals, goal_cache), which)
+            per_goal, which = goal_cache[key]
         out = self.head[1]
         args = (per_goal, which, self.head_state(h), out.weight, out.bias)
         logits = _TanhLinear1.apply(*args) if torch.is_grad_enabled() else _tanh_linear1(*args)
@@ -378,6 +397,11 @@ class PPOLearner:
         self.loss.to(self.device)  # the actor's and critic's modules, so the trunk too
         self.trunk.to(self.device)
         self.params = [*self.common.parameters(), *self.loss.parameters()]
+        # the loss's constants as ClipPPOLoss holds and derives them (float32 buffers)
+        with torch.no_grad():
+            self._clip_bounds = tuple(b.clone() for b in self.loss._clip_bounds)
+            self._neg_entropy_coeff = -self.loss.entropy_coeff
+            self._critic_coeff = self.loss.critic_coeff.clone()
         self.optim = torch.optim.Adam(self.params, lr=cfg.lr, eps=1e-5, fused=True)
         # each goal's part of the per-skill head, kept while the parameters stay as they are
         # (collection): an optimizer step or a loaded state empties it
@@ -395,8 +419,8 @@ class PPOLearner:
             batch_size=[len(obs)],
         )
 
-    def _hidden(self, td: TensorDict) -> torch.Tensor:
-        return self.trunk(*(td[k] for k in self.obs_keys))
+    def _hidden(self, td: TensorDict, cache: dict | None = None) -> torch.Tensor:
+        return self.trunk(*(td[k] for k in self.obs_keys), cache=cache)
 
     def _logits(self, h: torch.Tensor, td: TensorDict, goal_cache: dict | None = None) -> torch.Tensor:
         # the plain head (skill_head=false) reads no text, and its observations may have none
@@ -407,7 +431,7 @@ class PPOLearner:
         """Fills ``action``, ``action_log_prob`` and ``state_value``; needs ``prior_bias``.
         The modules are called on tensors directly: the same operations as the TensorDict
         wrappers that the loss uses, without their per-call overhead."""
-        h = self._hidden(td)
+        h = self._hidden(td, self._goal_cache)
         logits = self._logits(h, td, self._goal_cache)
         if greedy:
             td["action"] = logits.argmax(-1)
@@ -429,13 +453,50 @@ class PPOLearner:
         return self.value_head(self._hidden(td))
 
     def loss_td(self, mb: TensorDict) -> TensorDict:
-        """The PPO loss terms on a flat minibatch (the shared trunk runs once, here)."""
+        """TorchRL's ``ClipPPOLoss`` terms on a flat minibatch (the shared trunk runs once, here):
+        the reference that :meth:`loss_terms` computes without its TensorDict machinery."""
         return self.loss(self.common(mb))
 
-    def backward(self, mb: TensorDict) -> TensorDict:
+    def loss_terms(self, mb) -> dict[str, torch.Tensor]:
+        """The terms of ``ClipPPOLoss`` (as configured here: normalized advantages, analytic
+        entropy, l2 critic, mean reduction) for a flat minibatch, a dict or TensorDict of
+        tensors: its operations in its order, on the tensors directly, so the same values and,
+        the autograd graph being the same, the same gradients bit for bit (tested against
+        :meth:`loss_td`). ``ClipPPOLoss`` also clones and re-wraps the minibatch, builds a
+        ``Categorical`` with its argument checks, and logs ratios and the explained variance on
+        every call; per minibatch that was about 1 ms of 14."""
+        hidden = self.trunk(*(mb[k] for k in self.obs_keys))
+        adv = mb["advantage"]
+        adv = (adv - adv.mean()) / adv.std().clamp_min(_STD_EPS)
+        prev = mb["action_log_prob"]
+        logits = self._logits(hidden, mb)
+        logits = logits - logits.logsumexp(dim=-1, keepdim=True)  # Categorical(logits=...)
+        action, log_pmf = torch.broadcast_tensors(mb["action"].long().unsqueeze(-1), logits)
+        log_prob = log_pmf.gather(-1, action[..., :1]).squeeze(-1)  # Categorical.log_prob
+        log_weight = (log_prob - prev).unsqueeze(-1)
+        kl_approx = (prev - log_prob).unsqueeze(-1)
+        gain1 = log_weight.exp() * adv
+        log_weight_clip = log_weight.clamp(*self._clip_bounds)
+        clip_fraction = (log_weight_clip != log_weight).to(log_weight.dtype).mean()
+        gain2 = log_weight_clip.exp() * adv
+        gain = torch.stack([gain1, gain2], -1).min(dim=-1).values
+        # Categorical.entropy: -(clamp(logits, min) * softmax(logits)).sum(-1)
+        p_log_p = torch.clamp(logits, min=torch.finfo(logits.dtype).min) * torch.softmax(logits, dim=-1)
+        entropy = (-p_log_p.sum(-1)).unsqueeze(-1)
+        if not bool(entropy.isfinite().all()):  # where ClipPPOLoss would estimate it by sampling
+            raise FloatingPointError("the policy's entropy is not finite (NaN or inf in its logits)")
+        loss_entropy = self._neg_entropy_coeff * entropy
+        value = self.value_head(hidden)
+        loss_critic = self._critic_coeff * nn.functional.mse_loss(mb["value_target"], value,
+                                                                  reduction="none")
+        return {"loss_objective": (-gain).mean(), "clip_fraction": clip_fraction,
+                "kl_approx": kl_approx.detach().mean(), "entropy": entropy.detach().mean(),
+                "loss_entropy": loss_entropy.mean(), "loss_critic": loss_critic.mean()}
+
+    def backward(self, mb) -> dict[str, torch.Tensor]:
         """One minibatch's loss, its gradients and their clipping, before the optimizer's step;
         returns the loss terms."""
-        out = self.loss_td(mb)
+        out = self.loss_terms(mb)
         loss = out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]
         self.optim.zero_grad()
         loss.backward()
@@ -467,16 +528,16 @@ class PPOLearner:
     def update(self, batch: TensorDict, generator: torch.Generator) -> dict[str, float]:
         flat = batch.reshape(-1).select(*self.loss_keys)
         n = flat.batch_size[0]
+        flat = {k: flat[k] for k in self.loss_keys}
         stats: dict[str, list[float]] = {}
         for _ in range(self.cfg.epochs):
             perm = torch.randperm(n, generator=generator).to(self.device)
             for start in range(0, n, self.cfg.minibatch_size):
-                mb = flat[perm[start : start + self.cfg.minibatch_size]]  # indexing copies
-                out = self.backward(mb)
+                idx = perm[start : start + self.cfg.minibatch_size]
+                out = self.backward({k: v[idx] for k, v in flat.items()})  # indexing copies
                 self.optim.step()
                 for k in ("loss_objective", "loss_critic", "entropy", "clip_fraction", "kl_approx"):
-                    if k in out.keys():
-                        stats.setdefault(k, []).append(float(out[k].detach().mean()))
+                    stats.setdefault(k, []).append(float(out[k].detach().mean()))
         return {k: float(np.mean(v)) for k, v in stats.items()}
 
     def state_dict(self) -> dict:
