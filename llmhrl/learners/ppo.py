@@ -3,9 +3,10 @@ trained using PPO where the sub-tasks are treated as actions").
 
 The paper's biased action selection ``a ~ Categorical(pi(s) + lambda * p_CS(s))`` is the actor:
 its logits are the policy head plus the tensordict entry ``prior_bias`` (= lambda * p_CS), which
-is stored with each transition at collection time. ``ClipPPOLoss`` recomputes the distribution
-from the stored batch, so it sees the same bias and the importance ratio compares the policy
-that actually sampled with the updated one (it is exactly 1 on fresh data).
+is stored with each transition at collection time. The loss (TorchRL's ``ClipPPOLoss``, whose
+terms :meth:`PPOLearner.loss_terms` computes on the tensors with the same operations) recomputes
+the distribution from the stored batch, so it sees the same bias and the importance ratio
+compares the policy that actually sampled with the updated one (it is exactly 1 on fresh data).
 
 Advantages come from TorchRL's GAE with a per-transition discount ``gamma ** k``, where ``k`` is
 the option's duration in primitive steps (SMDP discounting).
