@@ -249,6 +249,8 @@ def test_goal_cache_gives_the_uncached_logits_and_empties_when_parameters_change
             text = goals[torch.as_tensor(rng.randint(0, int(rng.randint(1, 10)), b))]
             h, bias = torch.randn(b, 32), torch.randn(b, 7)
             assert torch.equal(net(h, text, bias, cache), net(h, text, bias))
+            h2 = torch.randn(b, 32)  # the next step: the same goals (kept), other states
+            assert torch.equal(net(h2, text, bias, cache), net(h2, text, bias))
     assert 0 < sum(isinstance(k, bytes) for k in cache) <= 9  # one [A, H] slice per goal
 
     cfg_, envs, learner, collector, prior = _setup(tiny_cfg)

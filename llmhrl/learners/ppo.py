@@ -228,12 +228,13 @@ class PolicyNet(nn.Module):
         if goal_cache is None:
             goals, which = distinct_rows(text)
             per_goal = self.per_goal(goals)
-        else:  # the envs' goals change only where an episode ends
-            key = ("text", text.shape, text.cpu().numpy().tobytes())
-            if key not in goal_cache:
+        else:  # the envs' goals change only where an episode ends: the last step's are kept
+            key = (text.shape, text.cpu().numpy().tobytes())
+            last = goal_cache.get("text")
+            if last is None or last[0] != key:
                 goals, which = distinct_rows(text)
-                goal_cache[key] = (self._cached(goals, goal_cache), which)
-            per_goal, which = goal_cache[key]
+                last = goal_cache["text"] = (key, self._cached(goals, goal_cache), which)
+            _, per_goal, which = last
         out = self.head[1]
         args = (per_goal, which, self.head_state(h), out.weight, out.bias)
         logits = _TanhLinear1.apply(*args) if torch.is_grad_enabled() else _tanh_linear1(*args)
