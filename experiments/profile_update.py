@@ -8,6 +8,7 @@ call (the mean of ``--reps`` after two warm-up calls):
 
 - ``minibatch``: the loss's forward and backward on 256 transitions and the gradient clipping
   (what ``PPOLearner.update`` does per minibatch, less Adam's step);
+- ``minibatch_clip_ppo_loss``: the same with TorchRL's ``ClipPPOLoss`` computing the terms;
 - ``trunk``, ``encoder``, ``head``, ``value``: each part's forward and backward on its own;
 - ``act``: one collection step's forward for the 16 environments (``PPOLearner.act``).
 
@@ -39,6 +40,13 @@ def per_call_ms(fn, reps: int) -> float:
     return round((time.perf_counter() - t0) / reps * 1000, 2)
 
 
+def _backward_through_clip_ppo_loss(learner, mb) -> None:
+    out = learner.loss_td(mb)
+    learner.optim.zero_grad()
+    (out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]).backward()
+    torch.nn.utils.clip_grad_norm_(learner.params, learner.cfg.max_grad_norm)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--threads", type=int, default=1)
@@ -65,6 +73,8 @@ def main() -> None:
     step["prior_bias"] = torch.zeros(len(envs), learner.n_actions)
     parts = {
         "minibatch": lambda: learner.backward(mb),  # what update does per minibatch, less the step
+        # the same with TorchRL's ClipPPOLoss computing the terms (the same numbers)
+        "minibatch_clip_ppo_loss": lambda: _backward_through_clip_ppo_loss(learner, mb),
         "trunk": lambda: learner.trunk(*obs).sum().backward(),
         "encoder": lambda: learner.trunk.encoder(*obs).sum().backward(),
         "head": lambda: learner.net(hidden, text, mb["prior_bias"]).sum().backward(),
