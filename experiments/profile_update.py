@@ -40,13 +40,6 @@ def per_call_ms(fn, reps: int) -> float:
     return round((time.perf_counter() - t0) / reps * 1000, 2)
 
 
-def _backward_through_clip_ppo_loss(learner, mb) -> None:
-    out = learner.loss_td(mb)
-    learner.optim.zero_grad()
-    (out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]).backward()
-    torch.nn.utils.clip_grad_norm_(learner.params, learner.cfg.max_grad_norm)
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--threads", type=int, default=1)
@@ -74,7 +67,7 @@ def main() -> None:
     parts = {
         "minibatch": lambda: learner.backward(mb),  # what update does per minibatch, less the step
         # the same with TorchRL's ClipPPOLoss computing the terms (the same numbers)
-        "minibatch_clip_ppo_loss": lambda: _backward_through_clip_ppo_loss(learner, mb),
+        "minibatch_clip_ppo_loss": lambda: learner.backward(mb, learner.loss_td),
         "trunk": lambda: learner.trunk(*obs).sum().backward(),
         "encoder": lambda: learner.trunk.encoder(*obs).sum().backward(),
         "head": lambda: learner.net(hidden, text, mb["prior_bias"]).sum().backward(),

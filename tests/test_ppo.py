@@ -255,11 +255,11 @@ def test_goal_cache_gives_the_uncached_logits_and_empties_when_parameters_change
 
     cfg_, envs, learner, collector, prior = _setup(tiny_cfg)
     batch = collector.collect(8, prior, lam=0.5)
-    assert learner._goal_cache
+    assert learner._cache
     learner.advantages(batch, learner.value(learner.obs_td(collector.obs)))
     state = {k: (v if k == "optim" else {n: t.clone() for n, t in v.items()}) for k, v in learner.state_dict().items()}
     learner.update(batch, torch.Generator().manual_seed(0))
-    assert not learner._goal_cache  # emptied by the optimizer's steps
+    assert not learner._cache  # emptied by the optimizer's steps
     td = learner.obs_td(collector.obs)
     td["prior_bias"] = prior(envs) * 0.5
     torch.manual_seed(5)
@@ -267,17 +267,17 @@ def test_goal_cache_gives_the_uncached_logits_and_empties_when_parameters_change
     # act normalizes as logits - logsumexp; torch.log_softmax can differ from that in the last
     # bit on some CPUs (4.8e-7 on an AMD EPYC), so the cached logits are compared the same way
     plain = learner.logits(td)
-    assert learner._goal_cache and torch.equal(
+    assert learner._cache and torch.equal(
         acted["action_log_prob"],
         (plain - plain.logsumexp(-1, keepdim=True)).gather(-1, acted["action"][:, None]).squeeze(-1))
     learner.load_state_dict(state)  # back to the parameters before the update
-    assert not learner._goal_cache
+    assert not learner._cache
 
 
 @pytest.mark.parametrize("skill_head", [True, False])
 def test_loss_terms_are_clip_ppo_loss_bit_for_bit(tiny_cfg, skill_head):
     """The update's loss (computed on the tensors) gives TorchRL's ClipPPOLoss terms and, from
-    their sum, the same gradients bit for bit: on fresh data (ratio 1) and after steps that
+    their sum, the same clipped gradients bit for bit: on fresh data (ratio 1) and after steps that
     move the policy far enough for the clipping to act."""
     cfg, envs, learner, collector, prior = _setup(tiny_cfg)
     if not skill_head:
@@ -293,16 +293,12 @@ def test_loss_terms_are_clip_ppo_loss_bit_for_bit(tiny_cfg, skill_head):
     clipped = []
     for step in range(6):
         mb = flat[torch.randperm(flat.batch_size[0], generator=gen)[:32]]
-        grads = []
-        for terms in (learner.loss_td(mb), learner.loss_terms({k: mb[k] for k in learner.loss_keys})):
-            learner.optim.zero_grad()
-            (terms["loss_objective"] + terms["loss_critic"] + terms["loss_entropy"]).backward()
-            grads.append([p.grad.clone() for p in learner.params])
-            if len(grads) == 1:
-                ref = terms
+        ref = learner.backward(mb, learner.loss_td)  # through ClipPPOLoss
+        ref_grads = [p.grad.clone() for p in learner.params]
+        out = learner.backward({k: mb[k] for k in learner.loss_keys})  # what update() runs
         for k in ("loss_objective", "loss_critic", "loss_entropy", "entropy", "clip_fraction", "kl_approx"):
-            assert torch.equal(terms[k].reshape(()), ref[k].reshape(())), (step, k)
-        assert all(torch.equal(a, b) for a, b in zip(*grads)), step
+            assert torch.equal(out[k].reshape(()), ref[k].reshape(())), (step, k)
+        assert all(torch.equal(p.grad, g) for p, g in zip(learner.params, ref_grads)), step
         clipped.append(float(ref["clip_fraction"]))
         learner.optim.step()
     assert clipped[0] == 0.0 and max(clipped) > 0.0

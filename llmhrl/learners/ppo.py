@@ -217,23 +217,23 @@ class PolicyNet(nn.Module):
             self.head[-1].bias.zero_()
 
     def forward(self, h: torch.Tensor, text: torch.Tensor, prior_bias: torch.Tensor,
-                goal_cache: dict | None = None) -> torch.Tensor:
-        """``goal_cache`` (collection only: cleared whenever the parameters change) keeps each
-        goal's part of the head from one call to the next."""
+                cache: dict | None = None) -> torch.Tensor:
+        """``cache`` (the learner's, emptied whenever the parameters change) keeps each goal's
+        part of the head, and the last batch's goals with theirs, from one call to the next."""
         if self.words is None:
             return self.head(h) + prior_bias
         # A batch holds few distinct goals (a task has one, or one per layout): everything that
         # depends on the goal and the skill only is computed once per distinct goal, and each
         # state picks its goal's row.
-        if goal_cache is None:
+        if cache is None:
             goals, which = distinct_rows(text)
             per_goal = self.per_goal(goals)
         else:  # the envs' goals change only where an episode ends: the last step's are kept
             key = (text.shape, text.cpu().numpy().tobytes())
-            last = goal_cache.get("text")
+            last = cache.get("text")
             if last is None or last[0] != key:
                 goals, which = distinct_rows(text)
-                last = goal_cache["text"] = (key, self._cached(goals, goal_cache), which)
+                last = cache["text"] = (key, self._cached(goals, cache), which)
             _, per_goal, which = last
         out = self.head[1]
         args = (per_goal, which, self.head_state(h), out.weight, out.bias)
@@ -399,19 +399,15 @@ class PPOLearner:
         self.loss.to(self.device)  # the actor's and critic's modules, so the trunk too
         self.trunk.to(self.device)
         self.params = [*self.common.parameters(), *self.loss.parameters()]
-        # the loss's constants as ClipPPOLoss holds and derives them (float32 buffers)
-        with torch.no_grad():
-            self._clip_bounds = tuple(b.clone() for b in self.loss._clip_bounds)
-            self._neg_entropy_coeff = -self.loss.entropy_coeff
-            self._critic_coeff = self.loss.critic_coeff.clone()
         self.optim = torch.optim.Adam(self.params, lr=cfg.lr, eps=1e-5, fused=True)
-        # each goal's part of the per-skill head, kept while the parameters stay as they are
-        # (collection): an optimizer step or a loaded state empties it
-        self._goal_cache: dict = {}
+        # what collection and evaluation derive from the parameters alone (the encoder's
+        # combined cell tables, each goal's part of the skill head), kept while the parameters
+        # stay as they are: an optimizer step or a loaded state empties it
+        self._cache: dict = {}
         self.optim.register_step_post_hook(self._params_changed)
 
     def _params_changed(self, *_) -> None:
-        self._goal_cache.clear()
+        self._cache.clear()
 
     # -- collection --------------------------------------------------------------------
     def obs_td(self, obs: list[dict[str, np.ndarray]]) -> TensorDict:
@@ -424,17 +420,17 @@ class PPOLearner:
     def _hidden(self, td: TensorDict, cache: dict | None = None) -> torch.Tensor:
         return self.trunk(*(td[k] for k in self.obs_keys), cache=cache)
 
-    def _logits(self, h: torch.Tensor, td: TensorDict, goal_cache: dict | None = None) -> torch.Tensor:
+    def _logits(self, h: torch.Tensor, td: TensorDict, cache: dict | None = None) -> torch.Tensor:
         # the plain head (skill_head=false) reads no text, and its observations may have none
-        return self.net(h, td.get(self.text_key, None), td["prior_bias"], goal_cache)
+        return self.net(h, td.get(self.text_key, None), td["prior_bias"], cache)
 
     @torch.no_grad()
     def act(self, td: TensorDict, greedy: bool = False) -> TensorDict:
         """Fills ``action``, ``action_log_prob`` and ``state_value``; needs ``prior_bias``.
         The modules are called on tensors directly: the same operations as the TensorDict
         wrappers that the loss uses, without their per-call overhead."""
-        h = self._hidden(td, self._goal_cache)
-        logits = self._logits(h, td, self._goal_cache)
+        h = self._hidden(td, self._cache)
+        logits = self._logits(h, td, self._cache)
         if greedy:
             td["action"] = logits.argmax(-1)
         else:
@@ -478,7 +474,7 @@ class PPOLearner:
         log_weight = (log_prob - prev).unsqueeze(-1)
         kl_approx = (prev - log_prob).unsqueeze(-1)
         gain1 = log_weight.exp() * adv
-        log_weight_clip = log_weight.clamp(*self._clip_bounds)
+        log_weight_clip = log_weight.clamp(*self.loss._clip_bounds)
         clip_fraction = (log_weight_clip != log_weight).to(log_weight.dtype).mean()
         gain2 = log_weight_clip.exp() * adv
         gain = torch.stack([gain1, gain2], -1).min(dim=-1).values
@@ -487,18 +483,19 @@ class PPOLearner:
         entropy = (-p_log_p.sum(-1)).unsqueeze(-1)
         if not bool(entropy.isfinite().all()):  # where ClipPPOLoss would estimate it by sampling
             raise FloatingPointError("the policy's entropy is not finite (NaN or inf in its logits)")
-        loss_entropy = self._neg_entropy_coeff * entropy
+        loss_entropy = -self.loss.entropy_coeff * entropy
         value = self.value_head(hidden)
-        loss_critic = self._critic_coeff * nn.functional.mse_loss(mb["value_target"], value,
+        loss_critic = self.loss.critic_coeff * nn.functional.mse_loss(mb["value_target"], value,
                                                                   reduction="none")
         return {"loss_objective": (-gain).mean(), "clip_fraction": clip_fraction,
                 "kl_approx": kl_approx.detach().mean(), "entropy": entropy.detach().mean(),
                 "loss_entropy": loss_entropy.mean(), "loss_critic": loss_critic.mean()}
 
-    def backward(self, mb) -> dict[str, torch.Tensor]:
+    def backward(self, mb, terms=None) -> dict:
         """One minibatch's loss, its gradients and their clipping, before the optimizer's step;
-        returns the loss terms."""
-        out = self.loss_terms(mb)
+        returns the loss terms, computed by ``terms`` (default :meth:`loss_terms`;
+        :meth:`loss_td` gives the same through ``ClipPPOLoss``)."""
+        out = (terms or self.loss_terms)(mb)
         loss = out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]
         self.optim.zero_grad()
         loss.backward()

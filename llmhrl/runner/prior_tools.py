@@ -81,8 +81,9 @@ def plan(cfg: DictConfig, scope: str = "all", max_goals: int | None = None,
         cached = sum(provider.key(prompt, params) in provider.cache
                      for q in ctx for prompt, params in provider.requests(q.goal, q.traj, skills))
     todo = total - (cached or 0)
-    # a server of one's own (prior=local) has no price in litellm's map, and importing litellm
-    # to find that out takes 4-5 s
+    # a server of one's own (prior=local) costs nothing per token: litellm's map would price it
+    # as OpenAI's model of the same name (its requests go to openai/<model>), or not at all, and
+    # importing litellm to look it up takes 4-5 s
     price = None if cfg.prior.name == "local" else _price(cfg, prompt_tokens * todo, completion_tokens * todo)
     return {"prior": provider.name, "mode": provider.mode, "scope": scope,
             "contexts": len(ctx), "requests": total, "already_cached": cached,
