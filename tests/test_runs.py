@@ -158,6 +158,22 @@ def test_cli_multirun_sweep(tmp_path):
     assert methods == ["llmxhrl", "llmxhrl", "vanilla", "vanilla"]
 
 
+def test_runs_are_listed_in_job_order(tmp_path):
+    """A sweep of 12 jobs is listed 0, 1, 2, ..., 10, 11 (not 0, 1, 10, 11, 2): numbers in the
+    directory names compare as numbers, at every level."""
+    from llmhrl.analysis.summary import find_runs
+
+    names = [f"{i}_unlock_reach_vanilla_none_seed{i % 3}" for i in range(12)]
+    for n in reversed(names):
+        (tmp_path / "sweep" / n).mkdir(parents=True)
+        (tmp_path / "sweep" / n / "eval.json").write_text("{}")
+    for seed in (10, 2):
+        (tmp_path / "runs" / f"seed{seed}").mkdir(parents=True)
+        (tmp_path / "runs" / f"seed{seed}" / "metrics.jsonl").write_text("")
+    assert [p.name for p in find_runs(tmp_path / "sweep")] == names
+    assert [p.name for p in find_runs(tmp_path)] == ["seed2", "seed10", *names]
+
+
 def test_wandb_logger_runs_disabled(tiny_cfg, tmp_path):
     cfg = tiny_cfg("prior=simulated", "logger=wandb", "logger.mode=disabled")
     result = train(cfg, tmp_path)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import time
 from pathlib import Path
 
@@ -81,10 +82,17 @@ def training_now(run_dir: Path) -> bool:
 
 
 def find_runs(root: Path) -> list[Path]:
-    """Run directories under ``root``: those with metrics (training) or an eval.json."""
+    """Run directories under ``root``: those with metrics (training) or an eval.json, in a sweep's
+    job order (``2_...`` before ``10_...``: numbers in the names compare as numbers)."""
     root = Path(root)
     found = {p.parent for p in root.rglob("metrics.jsonl")} | {p.parent for p in root.rglob("eval.json")}
-    return sorted(found)
+    return sorted(found, key=natural_key)
+
+
+def natural_key(path: Path) -> tuple:
+    """Sort key of a path whose parts' digit runs compare as numbers: ``seed2`` < ``seed10``."""
+    return tuple(tuple((0, int(t), "") if t.isdigit() else (1, 0, t) for t in re.split(r"(\d+)", part))
+                 for part in Path(path).parts)
 
 
 def progress(r: dict) -> str:
