@@ -410,12 +410,13 @@ class PPOLearner:
         self._cache.clear()
 
     # -- collection --------------------------------------------------------------------
+    def obs_tensors(self, obs: list[dict[str, np.ndarray]]) -> dict[str, torch.Tensor]:
+        """The observations of a list of envs as one [N, ...] long tensor per key."""
+        return {k: torch.as_tensor(np.stack([o[k] for o in obs]), dtype=torch.long, device=self.device)
+                for k in self.obs_keys}
+
     def obs_td(self, obs: list[dict[str, np.ndarray]]) -> TensorDict:
-        return TensorDict(
-            {k: torch.as_tensor(np.stack([o[k] for o in obs]), dtype=torch.long, device=self.device)
-             for k in self.obs_keys},
-            batch_size=[len(obs)],
-        )
+        return TensorDict(self.obs_tensors(obs), batch_size=[len(obs)])
 
     def _hidden(self, td: TensorDict, cache: dict | None = None) -> torch.Tensor:
         return self.trunk(*(td[k] for k in self.obs_keys), cache=cache)
@@ -425,8 +426,9 @@ class PPOLearner:
         return self.net(h, td.get(self.text_key, None), td["prior_bias"], cache)
 
     @torch.no_grad()
-    def act(self, td: TensorDict, greedy: bool = False) -> TensorDict:
-        """Fills ``action``, ``action_log_prob`` and ``state_value``; needs ``prior_bias``.
+    def act(self, td: TensorDict | dict, greedy: bool = False) -> TensorDict | dict:
+        """Fills ``action``, ``action_log_prob`` and ``state_value`` into ``td`` (a TensorDict or
+        a dict of tensors) and returns it; needs ``prior_bias``.
         The modules are called on tensors directly: the same operations as the TensorDict
         wrappers that the loss uses, without their per-call overhead."""
         h = self._hidden(td, self._cache)

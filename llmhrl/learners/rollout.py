@@ -31,44 +31,57 @@ class Collector:
         return sum(e.env_steps for e in self.envs)
 
     def collect(self, steps: int, prior_fn: PriorFn | None, lam: float) -> TensorDict:
-        frames = []
+        """A [steps, N] batch: each decision's observations, ``prior_bias``, ``action``,
+        ``action_log_prob``, ``state_value``, ``reward``, ``duration``, ``terminated``, ``done``
+        and ``next_state_value``. Each step's tensors go into per-key lists (the learner's
+        ``act`` fills a dict of them), stacked once at the end: the same values as stacking one
+        TensorDict per step, without building and indexing a TensorDict 6 times per step."""
         n = len(self.envs)
-        dev = self.learner.device
-        for _ in range(steps):
-            td = self.learner.obs_td(self.obs)
+        learner = self.learner
+        dev = learner.device
+        columns: dict[str, list[torch.Tensor]] = {}
+        rewards, durations, terms, dones = [], [], [], []
+        nsv = torch.zeros(steps, n, 1, device=dev)
+        for t in range(steps):
+            td = learner.obs_tensors(self.obs)
             if prior_fn is not None and lam > 0:
                 td["prior_bias"] = (lam * prior_fn(self.envs)).to(dev)
             else:
                 td["prior_bias"] = torch.zeros(n, self.n_actions, device=dev)
-            self.learner.act(td)
+            learner.act(td)
             actions = td["action"].tolist()
-            rewards, durations, terms, truncs, next_obs = [], [], [], [], []
+            step_r, step_d, step_t, step_done, next_obs, cut = [], [], [], [], [], []
             for i, (env, a) in enumerate(zip(self.envs, actions)):
                 obs, r, term, trunc, info = env.step(a)
                 self.ep_return[i] += r
-                rewards.append(r)
-                durations.append(info["duration"])
-                terms.append(term)
-                truncs.append(trunc)
-                next_obs.append(obs)
+                step_r.append(r)
+                step_d.append(info["duration"])
+                step_t.append(term)
+                step_done.append(term or trunc)
+                if trunc and not term:  # bootstrapped from the value of the true next state
+                    cut.append(i)
+                    next_obs.append(obs)
                 if term or trunc:
                     self.finished.append({"success": info["success"], "return": self.ep_return[i],
                                           "decisions": env.decisions})
                     self.ep_return[i] = 0.0
                     obs, _ = env.reset()
                 self.obs[i] = obs
-            td["reward"] = torch.tensor(rewards, dtype=torch.float32, device=dev)
-            td["duration"] = torch.tensor(durations, dtype=torch.long, device=dev)
-            td["terminated"] = torch.tensor(terms, device=dev)
-            td["done"] = torch.tensor(terms, device=dev) | torch.tensor(truncs, device=dev)
-            # Value of the true next state, used to bootstrap truncated episodes.
-            nsv = torch.zeros(n, 1, device=dev)
-            cut = [i for i in range(n) if truncs[i] and not terms[i]]
+            rewards.append(step_r)
+            durations.append(step_d)
+            terms.append(step_t)
+            dones.append(step_done)
             if cut:
-                nsv[cut] = self.learner.value(self.learner.obs_td([next_obs[i] for i in cut]))
-            td["next_state_value"] = nsv
-            frames.append(td)
-        return torch.stack(frames, 0)
+                nsv[t, cut] = learner.value(learner.obs_td(next_obs))
+            for k, v in td.items():
+                columns.setdefault(k, []).append(v)
+        batch = {k: torch.stack(v, 0) for k, v in columns.items()}
+        batch["reward"] = torch.tensor(rewards, dtype=torch.float32, device=dev)
+        batch["duration"] = torch.tensor(durations, dtype=torch.long, device=dev)
+        batch["terminated"] = torch.tensor([[bool(x) for x in row] for row in terms], device=dev)
+        batch["done"] = torch.tensor([[bool(x) for x in row] for row in dones], device=dev)
+        batch["next_state_value"] = nsv
+        return TensorDict(batch, batch_size=[steps, n])
 
     def drain(self) -> list[dict]:
         out, self.finished = self.finished, []
