@@ -81,6 +81,51 @@ def test_minilm_reads_goal_progress():
     assert F0.sum() == 1 and not p.is_language_model  # a goal parser, not an LLM answering
 
 
+def _minilm_scores_uncached(p: MiniLMPrior, query: PriorQuery) -> np.ndarray:
+    """MiniLM's scores computed from scratch for every query, from ``p``'s embeddings."""
+    steps, constraints = split_goal(query.goal)
+    S = p.embed([skill_phrase(s) for s in query.skills])
+    done = list(query.done) or [d.strip() for d in query.traj.split(",") if d.strip()]
+    progress = 0
+    if steps and done:
+        ranked = np.argsort(-(S @ p.embed(steps).T), axis=0)[: p.done_rank]
+        index = {s: i for i, s in enumerate(query.skills)}
+        for d in done:
+            hit = [j for j in range(len(steps)) if index.get(d, -1) in ranked[:, j]]
+            if hit:
+                progress = max(progress, max(hit) + 1)
+    target = steps[min(progress, len(steps) - 1)] if steps else query.goal
+    score = S @ p.embed([target])[0]
+    if constraints:
+        score[(S @ p.embed(constraints).T).max(axis=1) >= p.constraint_threshold] = -np.inf
+    score[[i for i, s in enumerate(query.skills) if s in done]] = -np.inf
+    return score
+
+
+def test_minilm_keeps_what_a_goal_and_its_skills_give_without_changing_a_score():
+    """The clauses, skill embeddings, best readings per clause and excluded skills are kept per
+    (goal, skills): every query's scores equal the computation from scratch, on goals with
+    several clauses, constraints and one clause, with repeated and unknown skills done."""
+    p = MiniLMPrior()
+    goals = ["pick up a blue key, then open the blue door and go to the red box",
+             "open the red door, avoid the green and blue doors", "go to the green box"]
+    skills2 = SKILLS + ("pick:blue:key",)  # a repeated skill: it reads as its last place
+    trajs = ["", "pick:blue:key", "pick:blue:key, unlock:blue:door", "goto:red:box, pick:red:key",
+             "unlock:red:door", "dance"]
+    seen = 0
+    for _ in range(2):  # the second pass reads everything from what the first kept
+        for goal in goals:
+            for skills in (SKILLS, skills2):
+                for traj in trajs:
+                    q = PriorQuery(goal, traj, skills)
+                    got, want = p.scores(q), _minilm_scores_uncached(p, q)
+                    assert np.array_equal(got, want), (goal, traj)
+                    seen += np.isinf(got).any()
+    assert seen > 0  # constraints and done skills were excluded somewhere
+    # per goal and skills: the clauses and embeddings, the readings; the one constraint's mask
+    assert len(p._readings) == len(goals) * 2 * 2 + 2
+
+
 def test_minilm_encoder_equals_sentence_transformers():
     """The plain-torch encoder that prior=minilm loads gives sentence-transformers' embeddings of
     the same wheel (the reference), for every skill phrase of four libraries, goals, and texts

@@ -86,6 +86,7 @@ class MiniLMPrior(PriorProvider):
         self.yes_margin = yes_margin
         self._model = None
         self._emb: dict[str, np.ndarray] = {}
+        self._readings: dict[tuple, object] = {}  # see _reading
 
     def _load(self):
         self._model = load_model()
@@ -99,24 +100,45 @@ class MiniLMPrior(PriorProvider):
             self._emb.update(zip(missing, vecs))
         return np.stack([self._emb[t] for t in texts])
 
+    def _reading(self, goal: str, skills: tuple[str, ...], part: str):
+        """What a query's scores need of its goal and skills alone, kept per (goal, skills):
+        ``"skills"`` the clauses, constraints and skill embeddings; ``"hits"`` skill -> the
+        clauses it is among the ``done_rank`` best readings of; ``"excluded"`` the skills a
+        constraint rules out. Each is computed where a query first needs it, so the model
+        encodes the same texts in the same batches as when every query computed them (a text's
+        embedding may differ in its last bits with the batch it is encoded in)."""
+        key = (goal, skills, part)
+        got = self._readings.get(key)
+        if got is not None:
+            return got
+        if part == "skills":
+            got = (*split_goal(goal), self.embed([skill_phrase(s) for s in skills]))
+        else:
+            steps, constraints, S = self._reading(goal, skills, "skills")
+            if part == "hits":
+                ranked = np.argsort(-(S @ self.embed(steps).T), axis=0)[: self.done_rank]
+                index = {s: i for i, s in enumerate(skills)}  # a repeated skill: its last place
+                got = {s: [j for j in range(len(steps)) if i in ranked[:, j]] for s, i in index.items()}
+            else:
+                got = (S @ self.embed(constraints).T).max(axis=1) >= self.constraint_threshold
+        self._readings[key] = got
+        return got
+
     def scores(self, query: PriorQuery) -> np.ndarray:
-        steps, constraints = split_goal(query.goal)
-        skills = [skill_phrase(s) for s in query.skills]
-        S = self.embed(skills)
+        skills = tuple(query.skills)
+        steps, constraints, S = self._reading(query.goal, skills, "skills")
         done = list(query.done) or [d.strip() for d in query.traj.split(",") if d.strip()]
         progress = 0
         if steps and done:
-            C = self.embed(steps)
-            ranked = np.argsort(-(S @ C.T), axis=0)[: self.done_rank]  # best readings per clause
-            index = {s: i for i, s in enumerate(query.skills)}
+            hits = self._reading(query.goal, skills, "hits")  # best readings per clause
             for d in done:
-                hit = [j for j in range(len(steps)) if index.get(d, -1) in ranked[:, j]]
+                hit = hits.get(d)
                 if hit:
                     progress = max(progress, max(hit) + 1)
         target = steps[min(progress, len(steps) - 1)] if steps else query.goal
         score = S @ self.embed([target])[0]
         if constraints:
-            score[(S @ self.embed(constraints).T).max(axis=1) >= self.constraint_threshold] = -np.inf
+            score[self._reading(query.goal, skills, "excluded")] = -np.inf
         score[[i for i, s in enumerate(query.skills) if s in done]] = -np.inf
         return score
 
