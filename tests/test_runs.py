@@ -160,7 +160,7 @@ def test_cli_multirun_sweep(tmp_path):
 
 def test_runs_are_listed_in_job_order(tmp_path):
     """A sweep of 12 jobs is listed 0, 1, 2, ..., 10, 11 (not 0, 1, 10, 11, 2): numbers in the
-    directory names compare as numbers, at every level."""
+    directory names compare as numbers, at every level, for summary, plot and results alike."""
     from llmhrl.analysis.summary import find_runs
 
     names = [f"{i}_unlock_reach_vanilla_none_seed{i % 3}" for i in range(12)]
@@ -172,6 +172,9 @@ def test_runs_are_listed_in_job_order(tmp_path):
         (tmp_path / "runs" / f"seed{seed}" / "metrics.jsonl").write_text("")
     assert [p.name for p in find_runs(tmp_path / "sweep")] == names
     assert [p.name for p in find_runs(tmp_path)] == ["seed2", "seed10", *names]
+    from llmhrl.analysis.figures import _walk  # what plot and results read, in the same order
+
+    assert [d.name for d, _ in _walk([tmp_path / "sweep", tmp_path / "runs"])] == ["seed2", "seed10", *names]
 
 
 def test_wandb_logger_runs_disabled(tiny_cfg, tmp_path):

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from llmhrl.analysis.summary import find_runs, run_config, steps_to_success, summarize
+from llmhrl.analysis.summary import find_runs, natural_key, run_config, steps_to_success, summarize
 from llmhrl.errors import UserError
 
 SKILLS_SUFFIX = "+learned skills"  # a run with skills=learned is its own line, next to the planner one
@@ -112,7 +112,7 @@ def _walk(roots: list[Path]) -> list[tuple[Path, Path]]:
     for root in roots:
         for d in find_runs(root):
             found.setdefault(d.resolve(), (d, root))
-    return sorted(found.values())
+    return sorted(found.values(), key=lambda pair: natural_key(pair[0]))  # find_runs' order
 
 
 def _name(d: Path, root: Path, roots: list[Path]) -> str:

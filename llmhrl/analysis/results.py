@@ -12,7 +12,7 @@ import datetime
 from pathlib import Path
 
 from llmhrl.analysis.figures import as_dirs, load_runs, make_figures, unfinished_runs
-from llmhrl.analysis.summary import progress, steps_to_success
+from llmhrl.analysis.summary import natural_key, progress, steps_to_success
 from llmhrl.provenance import code_version
 
 
@@ -86,7 +86,8 @@ def results_page(sweep, out: Path, command: str, made_by: str | None = None, acc
                   "Runs without an eval.json (still training, or stopped before their evaluation: the "
                   "same command resumes a stopped one), left out of every table and figure above:", "",
                   "| task | method | prior | seed | progress | run |", "|---|---|---|---|---|---|"]
-        for r in sorted(left, key=lambda r: (str(r["task"]), str(r["method"]), str(r["prior"]), str(r["seed"]))):
+        for r in sorted(left, key=lambda r: (str(r["task"]), str(r["method"]), str(r["prior"]),
+                                           natural_key(str(r["seed"])))):
             lines.append(f"| {r['task']} | {r['method']} | {r['prior'] or 'none'} | {r['seed']} | "
                          f"{progress(r)} | `{r['name']}` |")
     page = out / f"{name}.md"

@@ -89,7 +89,7 @@ def find_runs(root: Path) -> list[Path]:
     return sorted(found, key=natural_key)
 
 
-def natural_key(path: Path) -> tuple:
+def natural_key(path: Path | str) -> tuple:
     """Sort key of a path whose parts' digit runs compare as numbers: ``seed2`` < ``seed10``."""
     return tuple(tuple((0, int(t), "") if t.isdigit() else (1, 0, t) for t in re.split(r"(\d+)", part))
                  for part in Path(path).parts)

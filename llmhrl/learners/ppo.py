@@ -527,7 +527,7 @@ class PPOLearner:
         batch["value_target"] = target.transpose(0, 1)
 
     def update(self, batch: TensorDict, generator: torch.Generator) -> dict[str, float]:
-        flat = batch.reshape(-1).select(*self.loss_keys)
+        flat = batch.reshape(-1)
         n = flat.batch_size[0]
         flat = {k: flat[k] for k in self.loss_keys}
         stats: dict[str, list[float]] = {}

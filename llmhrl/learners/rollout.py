@@ -43,21 +43,21 @@ class Collector:
         rewards, durations, terms, dones = [], [], [], []
         nsv = torch.zeros(steps, n, 1, device=dev)
         for t in range(steps):
-            td = learner.obs_tensors(self.obs)
+            frame = learner.obs_tensors(self.obs)
             if prior_fn is not None and lam > 0:
-                td["prior_bias"] = (lam * prior_fn(self.envs)).to(dev)
+                frame["prior_bias"] = (lam * prior_fn(self.envs)).to(dev)
             else:
-                td["prior_bias"] = torch.zeros(n, self.n_actions, device=dev)
-            learner.act(td)
-            actions = td["action"].tolist()
+                frame["prior_bias"] = torch.zeros(n, self.n_actions, device=dev)
+            learner.act(frame)
+            actions = frame["action"].tolist()
             step_r, step_d, step_t, step_done, next_obs, cut = [], [], [], [], [], []
             for i, (env, a) in enumerate(zip(self.envs, actions)):
                 obs, r, term, trunc, info = env.step(a)
                 self.ep_return[i] += r
                 step_r.append(r)
                 step_d.append(info["duration"])
-                step_t.append(term)
-                step_done.append(term or trunc)
+                step_t.append(bool(term))
+                step_done.append(bool(term or trunc))
                 if trunc and not term:  # bootstrapped from the value of the true next state
                     cut.append(i)
                     next_obs.append(obs)
@@ -73,13 +73,13 @@ class Collector:
             dones.append(step_done)
             if cut:
                 nsv[t, cut] = learner.value(learner.obs_td(next_obs))
-            for k, v in td.items():
+            for k, v in frame.items():
                 columns.setdefault(k, []).append(v)
         batch = {k: torch.stack(v, 0) for k, v in columns.items()}
         batch["reward"] = torch.tensor(rewards, dtype=torch.float32, device=dev)
         batch["duration"] = torch.tensor(durations, dtype=torch.long, device=dev)
-        batch["terminated"] = torch.tensor([[bool(x) for x in row] for row in terms], device=dev)
-        batch["done"] = torch.tensor([[bool(x) for x in row] for row in dones], device=dev)
+        batch["terminated"] = torch.tensor(terms, device=dev)
+        batch["done"] = torch.tensor(dones, device=dev)
         batch["next_state_value"] = nsv
         return TensorDict(batch, batch_size=[steps, n])
 
