@@ -533,9 +533,12 @@ class PPOLearner:
         stats: dict[str, list[float]] = {}
         for _ in range(self.cfg.epochs):
             perm = torch.randperm(n, generator=generator).to(self.device)
+            # one gather per key and epoch; each minibatch is then a slice of it (the same rows
+            # in the same order as indexing with the permutation's slice)
+            shuffled = {k: v[perm] for k, v in flat.items()}
             for start in range(0, n, self.cfg.minibatch_size):
-                idx = perm[start : start + self.cfg.minibatch_size]
-                out = self.backward({k: v[idx] for k, v in flat.items()})  # indexing copies
+                end = start + self.cfg.minibatch_size
+                out = self.backward({k: v[start:end] for k, v in shuffled.items()})
                 self.optim.step()
                 for k in ("loss_objective", "loss_critic", "entropy", "clip_fraction", "kl_approx"):
                     stats.setdefault(k, []).append(float(out[k].detach().mean()))
