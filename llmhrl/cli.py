@@ -84,7 +84,12 @@ def train(ctx: typer.Context) -> None:
     try:
         main()
     except SystemExit as e:
-        if e.code not in (0, None):
+        if isinstance(e.code, str) and e.code.startswith("Error: "):
+            # the run refused its config or its prior (runner.entry): the message names the
+            # problem and the fix; the exit status of every user's error
+            typer.echo(e.code, err=True)
+            raise SystemExit(2) from None
+        if e.code not in (0, None):  # Hydra's own failure: perhaps a mistyped setting
             hint = unknown_setting_hint(ctx.args)
             if hint:
                 typer.echo(hint, err=True)
@@ -120,7 +125,9 @@ def unknown_setting_hint(args: list[str]) -> str | None:
                 keys.setdefault(k, f" (with {group}={option})")
     lines = []
     for k, _ in pairs:
-        if k in groups or k.startswith("hydra.") or OmegaConf.select(cfg, k, default=_NONE) is not _NONE:
+        # a setting of the composed config (one whose value is still ??? too: select reads it as absent)
+        if (k in groups or k.startswith("hydra.") or keys.get(k) == ""
+                or OmegaConf.select(cfg, k, default=_NONE) is not _NONE):
             continue
         near = [m + keys[m] for m in difflib.get_close_matches(k, list(keys), n=3, cutoff=0.6)]
         lines.append(f"Error: {k} is not a setting" + (f"; did you mean {' or '.join(near)}?" if near else "")

@@ -70,6 +70,21 @@ def test_a_mistyped_setting_is_answered_with_the_settings_it_may_mean(tmp_path):
     assert not (tmp_path / "config.yaml").exists()
 
 
+def test_a_run_refused_for_its_prior_says_why_once_and_exits_2(tmp_path):
+    """A setting that exists but has no value in its config (``prior.model: ???``) is a setting,
+    and a run refused for what it was given (here a server that is not there) says that alone:
+    it once also claimed ``prior.model is not a setting; did you mean prior.model``."""
+    from llmhrl.cli import unknown_setting_hint
+
+    assert unknown_setting_hint(["prior=local", "prior.model=m"]) is None
+    assert "prior.modl is not a setting" in unknown_setting_hint(["prior=local", "prior.modl=m"])
+    r = run_cli("train", "prior=local", "prior.api_base=http://127.0.0.1:9/v1", "prior.model=m",
+                f"hydra.run.dir={tmp_path}")
+    assert r.returncode == 2 and r.stderr.startswith("Error: prior=local cannot reach "), r.stderr
+    assert "not a setting" not in r.stderr and "Traceback" not in r.stderr, r.stderr
+    assert not (tmp_path / "config.yaml").exists()
+
+
 def test_a_mistyped_option_is_answered_with_the_option_it_may_mean(tmp_path):
     r = run_cli("train", "task=unlok_reach", f"hydra.run.dir={tmp_path}")
     assert r.returncode != 0 and "Traceback" not in r.stderr, r.stderr

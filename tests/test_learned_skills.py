@@ -358,7 +358,7 @@ def test_cli_skills_eval_and_a_run_with_learned_skills(tmp_path):
     arrays = dict(np.load(weights / "goto.npz"))
     np.savez(weights / "goto.npz", **{k: v + 1 if k == "trunk.b" else v for k, v in arrays.items()})
     r = run_cli(*train)
-    assert r.returncode == 1 and "Traceback" not in r.stderr, r.stderr[-2000:]
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr[-2000:]
     assert f"Error: the learned-skill weights {weights / 'goto.npz'} changed since this checkpoint" in r.stderr
     assert "its checkpoint cannot resume here" in (run / "train.log").read_text()
     assert not (run / "eval.json").exists()

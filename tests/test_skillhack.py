@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from llmhrl.envs import make_task
-from minihack import LevelGenerator
+from llmhrl.envs.skillhack.levels import LevelGenerator  # minihack without its slow detour
 
 from llmhrl.envs.skillhack.tasks import CLASS_ID, S_LAVA, BattleEnv, FrozenLavaCrossEnv, SkillHackTaskEnv
 from llmhrl.skills.base import SkillStatus
