@@ -13,6 +13,7 @@ from pathlib import Path
 
 import typer
 
+from llmhrl.errors import UserError
 from llmhrl.runner import conf
 
 CONF_DIR = Path(conf.CONF_DIR)
@@ -147,6 +148,12 @@ def _unknown_option_line(group: str, choice: str, options: list[str]) -> str:
 _NONE = object()
 
 
+def _at_least_one(option: str, value: int | None) -> None:
+    """A count option of a command (episodes, steps): an error before any work, not a crash after it."""
+    if value is not None and value < 1:
+        raise UserError(f"{option} must be at least 1, got {value}")
+
+
 def _leaf_keys(tree, prefix: str = "") -> list[str]:
     if not isinstance(tree, dict):
         return [prefix]
@@ -184,6 +191,7 @@ def eval_cmd(
     eval.json; --greedy, --episodes and --seed evaluate otherwise."""
     from llmhrl.runner.eval_run import evaluate_run
 
+    _at_least_one("--episodes", episodes)
     result = evaluate_run(run_dir, episodes=episodes, greedy=greedy, seed=seed, write=write)
     typer.echo(json.dumps(result, indent=2))
 
@@ -205,10 +213,10 @@ def summary(
     runs = []
     for root in roots:
         if not root.is_dir():
-            raise typer.BadParameter(f"{root} is not a directory (a run directory or a sweep's)")
+            raise UserError(f"{root} is not a directory (a run directory or a sweep's)")
         found = find_runs(root)
         if not found:
-            raise typer.BadParameter(f"no runs under {root}: a run directory holds metrics.jsonl or "
+            raise UserError(f"no runs under {root}: a run directory holds metrics.jsonl or "
                                      f"eval.json (single runs: runs/<task>/<method>/<prior>/seed<seed>)")
         runs += found
     typer.echo("| task | method | prior | seed | eval success | steps to 90% | train steps | wall s |")
@@ -335,6 +343,7 @@ def prior_inspect(
     precision and recall of its "Yes" against the right next skill."""
     from llmhrl.runner import prior_tools
 
+    _at_least_one("--episodes", episodes)
     cfg, _ = _cfg(overrides)
     result = prior_tools.inspect(cfg, episodes)
     table = result.pop("table")
@@ -392,8 +401,9 @@ def plot(
     the sweep holds several priors, also success against each prior's measured top-1 accuracy."""
     from llmhrl.analysis.figures import make_figures
 
+    _at_least_one("--episodes", episodes)
     if out is None and len(sweep_dirs) > 1:
-        raise typer.BadParameter("several sweep directories go into one figure set: name it with --out")
+        raise UserError("several sweep directories go into one figure set: name it with --out")
     out = out or Path("figures") / sweep_dirs[0].name
     for p in make_figures(sweep_dirs, out, _accuracy_fn(out, episodes) if accuracy else None, task or None):
         typer.echo(str(p))
@@ -417,6 +427,7 @@ def results(
     and the code version that produced them."""
     from llmhrl.analysis.results import results_page
 
+    _at_least_one("--episodes", episodes)
     out.mkdir(parents=True, exist_ok=True)
     if page:
         tasks = "".join(f" --task {t}" for t in task or [])
@@ -459,6 +470,7 @@ def bench(
     from llmhrl.runner.bench import bench as run_bench
     from llmhrl.runner.bench import bench_learners
 
+    _at_least_one("--steps", steps)
     typer.echo(json.dumps(bench_learners(task, steps) if learners else run_bench(task, steps), indent=2))
 
 
@@ -517,11 +529,12 @@ def skills_eval(
     from llmhrl.runner.pretrain import evaluate_type, record_eval
     from llmhrl.skills.learned import load_policies
 
+    _at_least_one("--episodes", episodes)
     cfg, types = _skills_cfg(overrides)
     try:
         policies = load_policies(cfg.skills.weights, env=cfg.env.name)
     except FileNotFoundError as e:
-        raise typer.BadParameter(str(e)) from None
+        raise UserError(str(e)) from None
     typer.echo("| skill type | learned success | learned mean length | planner success | planner mean length |")
     typer.echo("|---|---|---|---|---|")
     for t in types:
@@ -560,14 +573,14 @@ def robot_run(
 
     cfg_path, ckpt = run_dir / "config.yaml", run_dir / "checkpoint.pt"
     if not cfg_path.exists() or not ckpt.exists():
-        raise typer.BadParameter(f"{run_dir} is not a finished llmhrl run directory (config.yaml and "
+        raise UserError(f"{run_dir} is not a finished llmhrl run directory (config.yaml and "
                                  f"checkpoint.pt)")
     cfg = OmegaConf.load(cfg_path)
     if cfg.learner.name != "qlearning" or cfg.env.name != "uarm":
-        raise typer.BadParameter(f"{run_dir} is a {cfg.env.name}/{cfg.learner.name} run; robot run "
+        raise UserError(f"{run_dir} is a {cfg.env.name}/{cfg.learner.name} run; robot run "
                                  f"needs env=uarm learner=qlearning")
     if estimator == "clip":
-        raise typer.BadParameter("estimator=clip needs a camera callable and patch boxes; use it from "
+        raise UserError("estimator=clip needs a camera callable and patch boxes; use it from "
                                  "Python (llmhrl.robot.estimators.ClipEstimator) or estimator=manual")
     library = build.skill_library(cfg)
     learner = make_learner(cfg, len(library))

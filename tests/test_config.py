@@ -34,7 +34,12 @@ def test_unknown_option_fails_listing_choices():
 def test_a_users_error_in_the_other_commands_is_its_message_not_a_traceback():
     for args, says in ((("prior", "inspect", "task=unlock_rech"), "Could not find 'task/unlock_rech'"),
                        (("plot", "/nonexistent/sweep"), "no finished runs (eval.json) under /nonexistent"),
-                       (("skills", "eval", "env=crafterr"), "Could not find 'env/crafterr'")):
+                       (("skills", "eval", "env=crafterr"), "Could not find 'env/crafterr'"),
+                       # one line like the others, not Click's boxed usage panel
+                       (("summary", "/nonexistent/sweep"), "/nonexistent/sweep is not a directory"),
+                       # a count of zero: refused before any work, not a crash after it
+                       (("eval", "--episodes", "0", "/nonexistent/run"), "--episodes must be at least 1, got 0"),
+                       (("bench", "--steps", "0"), "--steps must be at least 1, got 0")):
         r = run_cli(*args)
         assert r.returncode == 2 and r.stderr.startswith("Error: ") and says in r.stderr, r.stderr
         assert "Traceback" not in r.stderr and "\u2500" not in r.stderr  # no Rich box either
@@ -106,6 +111,9 @@ def test_semantic_checks_name_the_fix():
                            ("seed=1.5", "seed must be a whole number"),
                            ("train.env_steps=10k", "train.env_steps must be a whole number >= 1, got '10k'"),
                            ("eval.episodes=true", "eval.episodes must be a whole number"),
+                           # no final evaluation to write eval.json from: it crashed after training
+                           ("eval.episodes=0", "eval.episodes must be a whole number >= 1, got 0"),
+                           ("eval.batch=0", "eval.batch must be a whole number >= 1"),
                            # what Hydra's message suggests for a mistyped key: an unused key, the
                            # defaults trained
                            ("+eval.evry=5", r"eval.evry is not a setting of eval; did you mean eval.every\?"),

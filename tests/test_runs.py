@@ -87,7 +87,9 @@ def test_interrupted_run_resumes_to_the_same_result(tiny_cfg, tmp_path, monkeypa
     for bad, says in ((tmp_path / "nowhere", "is not a directory"), (tmp_path / "empty", "no runs under")):
         (tmp_path / "empty").mkdir(exist_ok=True)
         r = CliRunner().invoke(app, ["summary", str(tmp_path / "cut"), str(bad)], env={"COLUMNS": "400"})
-        assert r.exit_code != 0 and says in r.output, r.output
+        # the command's UserError (CliRunner calls the command, not the app that prints it;
+        # test_config runs the real command line and reads its one Error line)
+        assert r.exit_code != 0 and says in str(r.exception), (r.output, r.exception)
     undo()
     # the wall time adds up over the run's starts: the checkpoint carries what came before
     ckpt = tmp_path / "cut" / "checkpoint.pt"

@@ -102,7 +102,9 @@ def check_task(cfg: DictConfig) -> None:
 def check(cfg: DictConfig) -> None:
     _known_sections(cfg)
     _whole(cfg, "seed", 0)
-    _whole(cfg, "eval.episodes", 0)
+    _whole(cfg, "eval.episodes", 1, " (the final evaluation's layouts: its eval.json is what marks "
+           "a run finished)")
+    _whole(cfg, "eval.batch", 1, " (episodes evaluated side by side)", 16)
     _whole(cfg, "eval.every", 0, " (primitive steps between evaluations during training; 0: none)", 0)
     _whole(cfg, "eval.every_episodes", 1, "", 20)
     check_task(cfg)
