@@ -114,6 +114,12 @@ def test_semantic_checks_name_the_fix():
                            # no final evaluation to write eval.json from: it crashed after training
                            ("eval.episodes=0", "eval.episodes must be a whole number >= 1, got 0"),
                            ("eval.batch=0", "eval.batch must be a whole number >= 1"),
+                           # a learner's settings (a ZeroDivisionError, an IndexError or torch's
+                           # own ValueError before)
+                           ("learner.num_envs=0", "learner.num_envs must be a whole number >= 1, got 0"),
+                           ("learner.lr=-1", r"learner.lr must be a number > 0, got -1 \(conf/learner/ppo.yaml\)"),
+                           ("learner.gamma=1.5", r"learner.gamma must be a number in \(0, 1\]"),
+                           ("learner.skill_head=maybe", "learner.skill_head must be true or false"),
                            # what Hydra's message suggests for a mistyped key: an unused key, the
                            # defaults trained
                            ("+eval.evry=5", r"eval.evry is not a setting of eval; did you mean eval.every\?"),

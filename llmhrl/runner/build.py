@@ -87,6 +87,41 @@ def _known_sections(cfg: DictConfig) -> None:
                               + f" (its settings: {', '.join(sorted(known))})")
 
 
+# what each learner setting may be (conf/learner/*.yaml): a wrong value is an error that names
+# it before anything is built, not a ZeroDivisionError or IndexError from deep in collection
+_LEARNER_COUNTS = ("num_envs", "rollout_len", "epochs", "minibatch_size", "hidden", "embed_dim",
+                   "word_dim", "head_hidden", "num_actors")
+_LEARNER_POSITIVE = ("lr", "alpha", "temperature", "clip_epsilon", "max_grad_norm", "rho_thresh",
+                     "c_thresh")
+_LEARNER_NONNEGATIVE = ("entropy_coeff", "critic_coeff")
+_LEARNER_UNIT = ("gamma", "gae_lambda")  # in (0, 1]
+_LEARNER_FLAGS = ("skill_head", "bootstrap_truncated", "normalize_advantage", "lr_decay")
+
+
+def check_learner(cfg: DictConfig) -> None:
+    """The learner's settings that the config has, each within what it can be."""
+    lcfg = cfg.learner
+    for key in _LEARNER_COUNTS:
+        if key in lcfg:
+            _whole(cfg, f"learner.{key}", 1)
+    for key in (*_LEARNER_POSITIVE, *_LEARNER_NONNEGATIVE, *_LEARNER_UNIT):
+        if key not in lcfg:
+            continue
+        value = lcfg[key]
+        number = isinstance(value, (int, float)) and not isinstance(value, bool)
+        if key in _LEARNER_UNIT:
+            ok, want = number and 0 < value <= 1, "a number in (0, 1]"
+        elif key in _LEARNER_POSITIVE:
+            ok, want = number and value > 0, "a number > 0"
+        else:
+            ok, want = number and value >= 0, "a number >= 0"
+        if not ok:
+            raise ConfigError(f"learner.{key} must be {want}, got {value!r} (conf/learner/{lcfg.name}.yaml)")
+    for key in _LEARNER_FLAGS:
+        if key in lcfg and not isinstance(lcfg[key], bool):
+            raise ConfigError(f"learner.{key} must be true or false, got {lcfg[key]!r}")
+
+
 def check_task(cfg: DictConfig) -> None:
     """The task exists and belongs to the config's env (``task=make_stone_pickaxe`` alone would
     otherwise pair Crafter's task with the default env's skills)."""
@@ -108,6 +143,7 @@ def check(cfg: DictConfig) -> None:
     _whole(cfg, "eval.every", 0, " (primitive steps between evaluations during training; 0: none)", 0)
     _whole(cfg, "eval.every_episodes", 1, "", 20)
     check_task(cfg)
+    check_learner(cfg)
     if cfg.learner.name == "qlearning":
         _whole(cfg, "train.episodes", 1, ": learner=qlearning is budgeted in episodes; the uArm "
                "tasks set it, e.g. task=swap_blocks")
