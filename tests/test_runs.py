@@ -62,6 +62,32 @@ def test_same_seed_same_metrics(tiny_cfg, tmp_path):
     assert _metrics(tmp_path / "a") != _metrics(tmp_path / "c")
 
 
+def test_a_checkpoint_resumes_only_the_run_that_wrote_it(tiny_cfg, tmp_path, monkeypatch):
+    """Started again in its directory with another method, the run is refused and its checkpoint
+    kept (it once resumed llmxhrl's checkpoint as a vanilla run); under other settings of how it
+    runs (evaluation, progress, threads, checkpoint interval) it resumes."""
+    from llmhrl.errors import CheckpointMismatch
+
+    cfg = tiny_cfg("prior=simulated", "train.checkpoint_every=1", "train.env_steps=3000")
+    undo = crash_on(monkeypatch, rollout.Collector, "collect", 3)
+    with pytest.raises(KeyboardInterrupt):
+        train(cfg, tmp_path / "run")
+    undo()
+    ckpt = (tmp_path / "run" / "checkpoint.pt").read_bytes()
+    for other, says in ((("method=vanilla",), "method.name: 'llmxhrl' -> 'vanilla'"),
+                        (("seed=1",), "seed: 0 -> 1"),
+                        (("prior.error_rate=0.3",), "prior.error_rate: 0.1 -> 0.3")):
+        with pytest.raises(CheckpointMismatch, match=says):
+            train(tiny_cfg("prior=simulated", "train.checkpoint_every=1", "train.env_steps=3000", *other),
+                  tmp_path / "run")
+        assert (tmp_path / "run" / "checkpoint.pt").read_bytes() == ckpt
+        assert "error_rate: 0.1" in (tmp_path / "run" / "config.yaml").read_text()
+    done = train(tiny_cfg("prior=simulated", "train.checkpoint_every=1", "train.env_steps=3000",
+                          "eval.episodes=2", "train.checkpoint_interval_s=5", "train.progress=true"),
+                 tmp_path / "run")
+    assert done["episodes"] == 2 and "resumed from its checkpoint" in (tmp_path / "run" / "train.log").read_text()
+
+
 def test_interrupted_run_resumes_to_the_same_result(tiny_cfg, tmp_path, monkeypatch):
     cfg = tiny_cfg("prior=simulated", "train.checkpoint_every=2", "train.env_steps=3000")
     train(cfg, tmp_path / "full")

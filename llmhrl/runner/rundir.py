@@ -56,3 +56,43 @@ def trim_metrics(path: Path, keep: int) -> None:
         return
     lines = path.read_text().splitlines()[:keep]
     path.write_text("".join(line + "\n" for line in lines))
+
+
+# settings that change how a run is carried out, not what it computes: a checkpoint resumes under
+# other values of these (a sweep moved to other machines, a longer evaluation, quieter logs)
+_RESUMES_UNDER = {"train.progress", "train.force", "train.checkpoint_every",
+                  "train.checkpoint_interval_s", "train.torch_threads", "train.device"}
+_RESUMES_UNDER_SECTIONS = ("eval.", "logger.")
+# a prior's settings of how it is reached, not what it answers
+_PRIOR_OPERATIONAL = {"timeout", "retries", "backoff", "max_backoff", "concurrency", "cache",
+                      "cache_dir", "cache_size_gb", "preflight", "verbose", "threads", "device",
+                      "batch_size", "shipped"}
+
+
+def _leaves(tree: dict, prefix: str = "") -> dict:
+    """``{"a.b": value}`` for every leaf of a nested mapping."""
+    out = {}
+    for k, v in tree.items():
+        if isinstance(v, dict):
+            out.update(_leaves(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def config_clash(started: dict, now: dict, uses_prior: bool) -> list[str]:
+    """The settings in which a run's config of now differs from the one its checkpoint was
+    started with (``old -> new``), leaving out those under which a run may resume; settings
+    that only one of them has (a config written by other code) are not compared. Without a
+    prior (vanilla, shaped) the prior's settings do not matter: jobs of a sweep over priors
+    share such a run."""
+    a, b = _leaves(started), _leaves(now)
+    out = []
+    for key in sorted(set(a) & set(b)):
+        if key in _RESUMES_UNDER or key.startswith(_RESUMES_UNDER_SECTIONS):
+            continue
+        if key.startswith("prior.") and (not uses_prior or key.split(".", 1)[1] in _PRIOR_OPERATIONAL):
+            continue
+        if a[key] != b[key]:
+            out.append(f"{key}: {a[key]!r} -> {b[key]!r}")
+    return sorted(out, key=lambda line: not line.split(":")[0].endswith(("name", "seed")))  # names first

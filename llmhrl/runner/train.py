@@ -27,7 +27,8 @@ from llmhrl.runner.conf import task_skills_settings
 from llmhrl.runner.evaluate import evaluate, evaluate_fixed
 from llmhrl.runner.loggers import make_logger
 from llmhrl.runner.progress import Progress
-from llmhrl.runner.rundir import LOADED_VERSION, run_name, save_atomic, trim_metrics, write_eval  # noqa: F401
+from llmhrl.runner.rundir import (LOADED_VERSION, config_clash, run_name, save_atomic, trim_metrics,  # noqa: F401
+                                  write_eval)
 from llmhrl.runner.runlog import RunLog
 
 
@@ -69,6 +70,24 @@ def train(cfg: DictConfig, out: Path, checked: bool = False) -> dict:
         return result
 
 
+def _check_resumes_the_same_run(cfg: DictConfig, out: Path) -> None:
+    """A checkpoint resumes only the run it was written by: the same command, up to settings of
+    how the run is carried out (progress, checkpoint interval, threads, evaluation, logging).
+    Another method, task, prior or budget in the same directory would mix two runs into one."""
+    started = out / "config.yaml"
+    if cfg.train.force or not (out / "checkpoint.pt").exists() or not started.exists():
+        return
+    clash = config_clash(OmegaConf.to_container(OmegaConf.load(started)),
+                         OmegaConf.to_container(cfg, resolve=True), bool(cfg.method.use_prior))
+    if clash:
+        more = f" and {len(clash) - 4} more" if len(clash) > 4 else ""
+        raise CheckpointMismatch(
+            f"{out} holds the checkpoint of a run started with other settings ({'; '.join(clash[:4])}"
+            f"{more}): resuming it would mix two runs. Rerun with the settings of its config.yaml to "
+            f"resume it, add train.force=true to retrain it from scratch, or give this run another "
+            f"hydra.run.dir")
+
+
 def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
     if (out / "eval.json").exists() and not cfg.train.force:
         done = json.loads((out / "eval.json").read_text())
@@ -76,6 +95,7 @@ def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
                  f"eval.json in {out}); skipped (train.force=true retrains it)")
         return done
     cfg.train.torch_threads = build.threads(cfg.train.torch_threads, cfg.learner)  # recorded as a number
+    _check_resumes_the_same_run(cfg, out)
     (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     build.set_threads(cfg.train.torch_threads)
     torch.manual_seed(cfg.seed)
