@@ -86,6 +86,11 @@ def test_a_checkpoint_resumes_only_the_run_that_wrote_it(tiny_cfg, tmp_path, mon
                           "eval.episodes=2", "train.checkpoint_interval_s=5", "train.progress=true"),
                  tmp_path / "run")
     assert done["episodes"] == 2 and "resumed from its checkpoint" in (tmp_path / "run" / "train.log").read_text()
+    # finished, it is skipped for itself, and not for another run
+    assert train(cfg, tmp_path / "run") == done
+    with pytest.raises(CheckpointMismatch, match="holds a finished run started with other settings"):
+        train(tiny_cfg("prior=simulated", "train.checkpoint_every=1", "train.env_steps=3000",
+                       "method=vanilla"), tmp_path / "run")
 
 
 def test_interrupted_run_resumes_to_the_same_result(tiny_cfg, tmp_path, monkeypatch):

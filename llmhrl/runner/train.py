@@ -71,31 +71,34 @@ def train(cfg: DictConfig, out: Path, checked: bool = False) -> dict:
 
 
 def _check_resumes_the_same_run(cfg: DictConfig, out: Path) -> None:
-    """A checkpoint resumes only the run it was written by: the same command, up to settings of
-    how the run is carried out (progress, checkpoint interval, threads, evaluation, logging).
-    Another method, task, prior or budget in the same directory would mix two runs into one."""
+    """A checkpoint resumes only the run it was written by, and a finished run is skipped only
+    for the run it is: the same command, up to settings of how the run is carried out (progress,
+    checkpoint interval, threads, evaluation, logging). Another method, task, prior or budget in
+    the same directory would mix two runs into one, or report one's result as the other's."""
     started = out / "config.yaml"
-    if cfg.train.force or not (out / "checkpoint.pt").exists() or not started.exists():
+    finished = (out / "eval.json").exists()
+    if cfg.train.force or not (finished or (out / "checkpoint.pt").exists()) or not started.exists():
         return
     clash = config_clash(OmegaConf.to_container(OmegaConf.load(started)),
                          OmegaConf.to_container(cfg, resolve=True), bool(cfg.method.use_prior))
     if clash:
         more = f" and {len(clash) - 4} more" if len(clash) > 4 else ""
+        what, why = (("a finished run", "skipping as finished would report its result as this run's")
+                     if finished else ("the checkpoint of a run", "resuming it would mix two runs"))
         raise CheckpointMismatch(
-            f"{out} holds the checkpoint of a run started with other settings ({'; '.join(clash[:4])}"
-            f"{more}): resuming it would mix two runs. Rerun with the settings of its config.yaml to "
-            f"resume it, add train.force=true to retrain it from scratch, or give this run another "
-            f"hydra.run.dir")
+            f"{out} holds {what} started with other settings ({'; '.join(clash[:4])}{more}): {why}. "
+            f"Rerun with the settings of its config.yaml, add train.force=true to retrain it from "
+            f"scratch, or give this run another hydra.run.dir")
 
 
 def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
+    _check_resumes_the_same_run(cfg, out)
     if (out / "eval.json").exists() and not cfg.train.force:
         done = json.loads((out / "eval.json").read_text())
         log.info(f"finished before (eval success {done.get('success_rate', float('nan')):.2f}, "
                  f"eval.json in {out}); skipped (train.force=true retrains it)")
         return done
     cfg.train.torch_threads = build.threads(cfg.train.torch_threads, cfg.learner)  # recorded as a number
-    _check_resumes_the_same_run(cfg, out)
     (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     build.set_threads(cfg.train.torch_threads)
     torch.manual_seed(cfg.seed)
