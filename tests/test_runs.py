@@ -216,6 +216,23 @@ def test_wandb_logger_runs_disabled(tiny_cfg, tmp_path):
     assert result["episodes"] == 3 and (tmp_path / "metrics.jsonl").exists()
 
 
+def test_a_resumed_run_logs_into_its_wandb_run(tiny_cfg, tmp_path, monkeypatch):
+    """The wandb run's id is kept in the run directory: after a restart the run goes on in the
+    same wandb run, not in a second one holding the steps after the restart alone."""
+    monkeypatch.delenv("WANDB_MODE", raising=False)
+    cfg = tiny_cfg("prior=simulated", "logger=wandb", "logger.mode=offline", "train.checkpoint_every=1")
+    undo = crash_on(monkeypatch, rollout.Collector, "collect", 3)
+    with pytest.raises(KeyboardInterrupt):
+        train(cfg, tmp_path)
+    undo()
+    run_id = (tmp_path / "wandb_run_id").read_text()
+    train(cfg, tmp_path)
+    assert (tmp_path / "wandb_run_id").read_text() == run_id
+    # one offline directory per start, each of the same run (offline-run-<time>-<id>[-1])
+    starts = sorted(p.name for p in (tmp_path / "wandb").glob("offline-run-*"))
+    assert len(starts) == 2 and all(f"-{run_id}" in name for name in starts), (run_id, starts)
+
+
 def test_steps_to_success_by_hand():
     from llmhrl.analysis.summary import steps_to_success
 

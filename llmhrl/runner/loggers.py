@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import uuid
 from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
@@ -22,9 +23,15 @@ class WandbLogger:
 
         self.wandb = wandb
         group, name = run_names(cfg)
+        # a resumed run goes on logging into its wandb run (the id is kept in the run directory),
+        # not into a second run holding only the steps after the restart
+        id_file = out / "wandb_run_id"
+        run_id = id_file.read_text().strip() if id_file.exists() else uuid.uuid4().hex[:8]
+        id_file.write_text(run_id)
         self.run = wandb.init(project=cfg.logger.project, mode=wandb_mode(cfg.logger.mode), dir=str(out),
-                              config=OmegaConf.to_container(cfg, resolve=True),
-                              group=group, name=name, reinit=True)
+                              config=OmegaConf.to_container(cfg, resolve=True), id=run_id,
+                              resume="allow", group=group, name=name,
+                              reinit="finish_previous")  # a sweep's jobs in one process: one run each
 
     def log(self, row: dict) -> None:
         self.run.log({k: v for k, v in row.items() if isinstance(v, (int, float))})
