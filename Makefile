@@ -6,7 +6,7 @@ ROOT := $(dir $(abspath $(lastword $(MAKEFILE_LIST))))
 VENV ?= $(ROOT).venv
 BIN := $(VENV)/bin
 
-.PHONY: install test test-fast bench ship-answers reproduce-figures prior-quality pretrain-skills docs docs-results clean
+.PHONY: install test test-fast bench ship-answers reproduce-figures prior-quality pretrain-skills docs docs-results clean clean-runs
 
 # make reproduce-figures            every figure preset (conf/experiment/fig_*.yaml): the paper's
 #                                   MiniGrid, Crafter, SkillHack and uArm comparisons, with the
@@ -98,5 +98,11 @@ prior-quality:
 	$(BIN)/llmhrl train -m experiment=prior_quality $(ARGS)
 	$(BIN)/llmhrl plot multirun/prior_quality --out figures/prior_quality $(PLOT_ARGS)
 
+# what the tools regenerate (the docs site, pytest's cache, Hydra's outputs/); never the runs
 clean:
-	rm -rf runs multirun outputs site .pytest_cache
+	rm -rf $(ROOT)site $(ROOT).pytest_cache $(ROOT)outputs
+
+# every run and sweep of this checkout (checkpoints and results: hours of training), only when asked twice
+clean-runs:
+	@test "$(CONFIRM)" = yes || { echo "clean-runs deletes $(ROOT)runs and $(ROOT)multirun (every run's checkpoint and results): make clean-runs CONFIRM=yes"; exit 1; }
+	rm -rf $(ROOT)runs $(ROOT)multirun

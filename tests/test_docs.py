@@ -141,3 +141,22 @@ def test_getting_started_lists_every_config_group_option():
     for group in ("env", "task", "method", "prior", "experiment", "skills", "learner", "logger"):
         options = {p.stem for p in (ROOT / "conf" / group).glob("*.yaml") if not p.stem.startswith("_")}
         assert options <= rows[group] | {"none"}, (group, sorted(options - rows[group]))
+
+
+def test_make_clean_keeps_the_runs(tmp_path):
+    """`make clean` removes what the tools regenerate, in the checkout, never runs/ or multirun/
+    (it once ran `rm -rf runs multirun` in whatever directory it was called from); the runs go
+    only with `make clean-runs CONFIRM=yes`."""
+    make = ["make", "-f", str(ROOT / "Makefile")]
+    dry = subprocess.run([*make, "-n", "clean"], capture_output=True, text=True, cwd=tmp_path)
+    assert dry.returncode == 0 and f"{ROOT}/site" in dry.stdout, dry.stdout
+    removed = [Path(w).name for w in dry.stdout.split() if w not in ("rm", "-rf")]
+    assert "runs" not in removed and "multirun" not in removed, dry.stdout
+    (tmp_path / "runs").mkdir()
+    refused = subprocess.run([*make, "clean-runs", f"ROOT={tmp_path}/"], capture_output=True, text=True,
+                             cwd=tmp_path)
+    assert refused.returncode != 0 and "make clean-runs CONFIRM=yes" in refused.stdout + refused.stderr
+    assert (tmp_path / "runs").is_dir()
+    done = subprocess.run([*make, "clean-runs", f"ROOT={tmp_path}/", "CONFIRM=yes"], capture_output=True,
+                          text=True, cwd=tmp_path)
+    assert done.returncode == 0 and not (tmp_path / "runs").exists(), done.stderr
