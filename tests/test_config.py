@@ -199,3 +199,17 @@ def test_a_configs_error_comes_before_torch_is_imported(tmp_path):
         r = subprocess.run([sys.executable, "-c", code, *args, f"hydra.run.dir={tmp_path}"], capture_output=True,
                            text=True, env=env, timeout=120)
         assert r.stdout.startswith("[] Error: ") and error in r.stdout, (r.stdout, r.stderr[-2000:])
+
+
+def test_eval_of_a_wrong_directory_is_its_error_before_torch_is_imported(tmp_path):
+    """`llmhrl eval` names a directory without a run before it imports torch (2.3 s before)."""
+    import subprocess
+    import sys
+
+    code = ("import sys\nfrom llmhrl.runner.eval_run import evaluate_run\n"
+            "try:\n    evaluate_run(sys.argv[1])\n"
+            "except FileNotFoundError as e:\n    print(sorted(m for m in ('torch', 'tensordict', 'torchrl') if m in sys.modules), e)\n")
+    r = subprocess.run([sys.executable, "-c", code, str(tmp_path / "nowhere")], capture_output=True, text=True,
+                       timeout=120)
+    assert r.stdout.startswith("[] ") and "is " in r.stdout and "a finished llmhrl run directory" in r.stdout, \
+        (r.stdout, r.stderr[-2000:])

@@ -5,11 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import torch
 from omegaconf import OmegaConf
-
-from llmhrl.runner import build
-from llmhrl.runner.evaluate import evaluate
 
 
 def evaluate_run(run_dir: Path, episodes: int | None = None, greedy: bool | None = None,
@@ -22,6 +18,11 @@ def evaluate_run(run_dir: Path, episodes: int | None = None, greedy: bool | None
     for p in (cfg_path, ckpt_path):
         if not p.exists():
             raise FileNotFoundError(f"{p} not found: is {run_dir} a finished llmhrl run directory?")
+    import torch  # after the checks: a wrong directory is its error at once, not after torch loads
+
+    from llmhrl.runner import build
+    from llmhrl.runner.evaluate import evaluate
+
     cfg = OmegaConf.load(cfg_path)
     episodes = int(cfg.eval.episodes if episodes is None else episodes)
     greedy = bool(cfg.eval.get("greedy", False) if greedy is None else greedy)
