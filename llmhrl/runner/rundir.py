@@ -63,10 +63,11 @@ def trim_metrics(path: Path, keep: int) -> None:
 _RESUMES_UNDER = {"train.progress", "train.force", "train.checkpoint_every",
                   "train.checkpoint_interval_s", "train.torch_threads", "train.device"}
 _RESUMES_UNDER_SECTIONS = ("eval.", "logger.")
-# a prior's settings of how it is reached, not what it answers
-_PRIOR_OPERATIONAL = {"timeout", "retries", "backoff", "max_backoff", "concurrency", "cache",
-                      "cache_dir", "cache_size_gb", "preflight", "verbose", "threads", "device",
-                      "batch_size", "shipped"}
+# a prior's settings of how it is reached, not what it answers (a server that moved, a key in
+# another variable, prior.on_failure=skip after the server went away, as its error suggests)
+_PRIOR_OPERATIONAL = {"api_base", "api_key_env", "on_failure", "timeout", "retries", "backoff",
+                      "max_backoff", "concurrency", "cache", "cache_dir", "cache_size_gb",
+                      "preflight", "verbose", "threads", "device", "batch_size", "shipped"}
 
 
 def _leaves(tree: dict, prefix: str = "") -> dict:
