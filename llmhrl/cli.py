@@ -309,6 +309,9 @@ def prior_export(
     merge: bool = typer.Option(False, help="keep the answers already in FILE"),
 ) -> None:
     """Write every cached answer to a JSONL file that prior=replay prior.file=FILE reads."""
+    if not file.is_dir() and not file.parent.is_dir():
+        raise UserError(f"cannot write {file}: its directory {file.parent} does not exist (create it, "
+                        f"or name a file in an existing directory)")
     cache = _cache(overrides)
     if file.is_dir():  # a directory of shards: the new answers go to its next file
         from llmhrl.priors.cache import next_shard

@@ -39,7 +39,10 @@ def test_a_users_error_in_the_other_commands_is_its_message_not_a_traceback():
                        (("summary", "/nonexistent/sweep"), "/nonexistent/sweep is not a directory"),
                        # a count of zero: refused before any work, not a crash after it
                        (("eval", "--episodes", "0", "/nonexistent/run"), "--episodes must be at least 1, got 0"),
-                       (("bench", "--steps", "0"), "--steps must be at least 1, got 0")):
+                       (("bench", "--steps", "0"), "--steps must be at least 1, got 0"),
+                       # the file, not the temporary file written first, and why
+                       (("prior", "export", "/nonexistent/dir/answers.jsonl"),
+                        "cannot write /nonexistent/dir/answers.jsonl: its directory /nonexistent/dir does not exist")):
         r = run_cli(*args)
         assert r.returncode == 2 and r.stderr.startswith("Error: ") and says in r.stderr, r.stderr
         assert "Traceback" not in r.stderr and "\u2500" not in r.stderr  # no Rich box either
