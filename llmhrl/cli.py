@@ -13,7 +13,7 @@ from pathlib import Path
 
 import typer
 
-from llmhrl.errors import UserError
+from llmhrl.errors import RunRefused, UserError
 from llmhrl.runner import conf
 
 CONF_DIR = Path(conf.CONF_DIR)
@@ -36,7 +36,7 @@ def _groups_help() -> str:
 def _user_error(e: BaseException) -> bool:
     """An error in what the user asked for (a config that does not compose, a missing directory,
     an unreachable prior), not in llmhrl: its message is the whole report."""
-    from llmhrl.errors import UserError
+    from llmhrl.errors import RunRefused, UserError
 
     from_hydra = type(e).__module__.split(".")[0] in ("hydra", "omegaconf")
     return from_hydra or isinstance(e, (UserError, FileNotFoundError, NotADirectoryError))
@@ -85,9 +85,7 @@ def train(ctx: typer.Context) -> None:
     try:
         main()
     except SystemExit as e:
-        if isinstance(e.code, str) and e.code.startswith("Error: "):
-            # the run refused its config or its prior (runner.entry): the message names the
-            # problem and the fix; the exit status of every user's error
+        if isinstance(e, RunRefused):  # its message names the problem and the fix
             typer.echo(e.code, err=True)
             raise SystemExit(2) from None
         if e.code not in (0, None):  # Hydra's own failure: perhaps a mistyped setting
@@ -118,11 +116,11 @@ def unknown_setting_hint(args: list[str]) -> str | None:
             cfg = compose("config", overrides=chosen)
     except Exception:  # the group choices themselves do not compose: Hydra's message says why
         return None
-    keys = {k: "" for k in _leaf_keys(OmegaConf.to_container(cfg, resolve=False))}
+    keys = {k: "" for k in conf.leaves(OmegaConf.to_container(cfg, resolve=False))}
     for group, options in groups.items():  # the settings of the group's other options, named by option
         for option in options:
             tree = OmegaConf.to_container(OmegaConf.load(CONF_DIR / group / f"{option}.yaml"))
-            for k in _leaf_keys(tree, group) if isinstance(tree, dict) else []:
+            for k in conf.leaves(tree, f"{group}.") if isinstance(tree, dict) else []:
                 keys.setdefault(k, f" (with {group}={option})")
     lines = []
     for k, _ in pairs:
@@ -152,15 +150,6 @@ def _at_least_one(option: str, value: int | None) -> None:
     """A count option of a command (episodes, steps): an error before any work, not a crash after it."""
     if value is not None and value < 1:
         raise UserError(f"{option} must be at least 1, got {value}")
-
-
-def _leaf_keys(tree, prefix: str = "") -> list[str]:
-    if not isinstance(tree, dict):
-        return [prefix]
-    out = []
-    for k, v in tree.items():
-        out += _leaf_keys(v, f"{prefix}.{k}" if prefix else str(k))
-    return out
 
 
 def _sigterm_is_ctrl_c() -> None:

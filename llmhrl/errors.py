@@ -10,3 +10,9 @@ class UserError(Exception):
 class CheckpointMismatch(UserError, ValueError):
     """A checkpoint that cannot resume with what is here now (weights it names changed or went
     missing): resuming would mix two runs, so the run stops and says how to go on."""
+
+
+class RunRefused(SystemExit):
+    """How ``llmhrl train``'s Hydra task ends on a :class:`UserError`: Hydra turns any other
+    exception into a traceback. Its code is the one ``Error: ...`` line; the command line prints
+    it and exits with status 2, as for every user's error."""

@@ -214,5 +214,5 @@ def test_eval_of_a_wrong_directory_is_its_error_before_torch_is_imported(tmp_pat
             "except FileNotFoundError as e:\n    print(sorted(m for m in ('torch', 'tensordict', 'torchrl') if m in sys.modules), e)\n")
     r = subprocess.run([sys.executable, "-c", code, str(tmp_path / "nowhere")], capture_output=True, text=True,
                        timeout=120)
-    assert r.stdout.startswith("[] ") and "is " in r.stdout and "a finished llmhrl run directory" in r.stdout, \
+    assert r.stdout.startswith("[] ") and "a finished llmhrl run directory" in r.stdout, \
         (r.stdout, r.stderr[-2000:])

@@ -8,6 +8,17 @@ from pathlib import Path
 CONF_DIR = str(Path(__file__).resolve().parents[2] / "conf")
 
 
+def leaves(tree: dict, prefix: str = "") -> dict:
+    """``{"a.b": value}`` for every leaf of a nested mapping (a config as a plain container)."""
+    out = {}
+    for k, v in tree.items():
+        if isinstance(v, dict):
+            out.update(leaves(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
 def task_skills_settings(cfg) -> tuple[str, dict] | None:
     """(file, {dotted key: value in ``cfg``}) of the specialized config that Hydra merged for this
     run's task and skills (``optional _task_skills: ${task}_${skills}`` in ``conf/config.yaml``),
@@ -20,9 +31,5 @@ def task_skills_settings(cfg) -> tuple[str, dict] | None:
     if not path.exists():
         return None
 
-    def keys(d: dict, prefix: str = "") -> list[str]:
-        return [k for key, v in d.items()
-                for k in (keys(v, f"{prefix}{key}.") if isinstance(v, dict) else [f"{prefix}{key}"])]
-
     return (f"conf/_task_skills/{path.name}",
-            {k: OmegaConf.select(cfg, k) for k in keys(yaml.safe_load(path.read_text()) or {})})
+            {k: OmegaConf.select(cfg, k) for k in leaves(yaml.safe_load(path.read_text()) or {})})

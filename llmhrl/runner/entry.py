@@ -14,7 +14,7 @@ from llmhrl.runner.conf import CONF_DIR
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="config")
 def main(cfg: DictConfig) -> float:
-    from llmhrl.errors import UserError
+    from llmhrl.errors import RunRefused, UserError
     from llmhrl.runner import build
 
     try:
@@ -23,7 +23,7 @@ def main(cfg: DictConfig) -> float:
 
         result = train(cfg, run_dir(), checked=True)
     except UserError as e:  # a user's setting, a prior that cannot answer: its message, not a traceback
-        raise SystemExit(f"Error: {e}") from None
+        raise RunRefused(f"Error: {e}") from None
     # the final evaluation's success and the run's training steps (eval.json's env_steps are the
     # evaluation's own steps: beside success_rate they read as the steps trained)
     print(json.dumps({**{k: result.get(k) for k in ("task", "method", "seed", "train_prior")},

@@ -13,6 +13,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from llmhrl.provenance import code_version
 from llmhrl.runner import resolvers
+from llmhrl.runner.conf import leaves
 
 # the checkout's version when this process loaded llmhrl's code: what eval.json records (a run
 # that resumes or outlives later commits ran this code, not the HEAD at its end)
@@ -70,24 +71,13 @@ _PRIOR_OPERATIONAL = {"api_base", "api_key_env", "on_failure", "timeout", "retri
                       "preflight", "verbose", "threads", "device", "batch_size", "shipped"}
 
 
-def _leaves(tree: dict, prefix: str = "") -> dict:
-    """``{"a.b": value}`` for every leaf of a nested mapping."""
-    out = {}
-    for k, v in tree.items():
-        if isinstance(v, dict):
-            out.update(_leaves(v, f"{prefix}{k}."))
-        else:
-            out[f"{prefix}{k}"] = v
-    return out
-
-
 def config_clash(started: dict, now: dict, uses_prior: bool) -> list[str]:
     """The settings in which a run's config of now differs from the one its checkpoint was
     started with (``old -> new``), leaving out those under which a run may resume; settings
     that only one of them has (a config written by other code) are not compared. Without a
     prior (vanilla, shaped) the prior's settings do not matter: jobs of a sweep over priors
     share such a run."""
-    a, b = _leaves(started), _leaves(now)
+    a, b = leaves(started), leaves(now)
     out = []
     for key in sorted(set(a) & set(b)):
         if key in _RESUMES_UNDER or key.startswith(_RESUMES_UNDER_SECTIONS):
