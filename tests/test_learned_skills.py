@@ -4,6 +4,7 @@ contract that planner and learned skills share."""
 import copy
 import json
 import pickle
+import re
 import shutil
 from pathlib import Path
 
@@ -672,3 +673,39 @@ def test_an_init_from_cycle_is_refused_before_training(tmp_path):
                    "skills.pretrain.init_from={goto: pick, pick: goto}", f"skills.pretrain.out={tmp_path}")
     with pytest.raises(build.ConfigError, match="cycle"):
         check(cfg)
+
+
+def test_a_pretraining_resumes_or_skips_only_under_its_own_settings(tmp_path):
+    """A finished type is skipped, and a checkpoint resumed, only for the pretraining that wrote
+    them (its settings.json): another seed or reward would report one's weights as the other's,
+    or mix the two. An unfinished type may continue to a larger budget; train.force retrains."""
+    tiny = [*PRETRAIN_TINY, "skills.pretrain.env_steps=256"]
+    out = tmp_path / "goto"
+    first = pretrain(make_cfg(*tiny), "goto", out, progress=False)
+    assert json.loads((out / "settings.json").read_text())["env_steps"] == 256
+    assert pretrain(make_cfg(*tiny), "goto", out, progress=False) == first  # the same: skipped
+    for change, named in (("seed=1", "seed: 0 -> 1"), ("skills.pretrain.shaping=0.2", "shaping: 0.05 -> 0.2"),
+                          ("skills.pretrain.env_steps=512", "env_steps: 256 -> 512")):
+        with pytest.raises(CheckpointMismatch, match=re.escape(named)) as e:
+            pretrain(make_cfg(*tiny, change), "goto", out, progress=False)
+        assert "train.force=true" in str(e.value)
+    assert "Delete" in str(e.value) and "goto.json" in str(e.value)  # a larger budget: how to continue
+    assert json.loads((out / "goto.json").read_text()) == first  # nothing was retrained
+    # unfinished (its checkpoint only): another reward is refused, a larger budget continues
+    (out / "goto.json").unlink()
+    with pytest.raises(CheckpointMismatch, match="the checkpoint of a pretraining"):
+        pretrain(make_cfg(*tiny, "skills.pretrain.shaping=0.2"), "goto", out, progress=False)
+    assert pretrain(make_cfg(*tiny, "skills.pretrain.env_steps=512"), "goto", out,
+                    progress=False)["train_env_steps"] == 512
+    forced = pretrain(make_cfg(*tiny, "seed=1", "train.force=true"), "goto", out, progress=False)
+    assert forced["seed"] == 1 and json.loads((out / "settings.json").read_text())["seed"] == 1
+
+
+def test_every_type_is_checked_before_any_trains(tmp_path):
+    from llmhrl.runner.pretrain import pretrain_all
+
+    tiny = [*PRETRAIN_TINY, "skills.pretrain.env_steps=256", f"skills.pretrain.out={tmp_path}"]
+    pretrain(make_cfg(*tiny), "pick", tmp_path / "pick", progress=False)
+    with pytest.raises(CheckpointMismatch, match="skills pretrain pick"):
+        pretrain_all(make_cfg(*tiny, "seed=2", "skills.pretrain.types=[goto,pick]"), progress=False)
+    assert not (tmp_path / "goto").exists()  # listed first, but not started

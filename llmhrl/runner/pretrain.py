@@ -31,12 +31,13 @@ from omegaconf import DictConfig, OmegaConf
 
 from llmhrl import forkserver
 from llmhrl.envs import make_task
+from llmhrl.errors import CheckpointMismatch
 from llmhrl.learners.ppo import PPOConfig, PPOLearner
 from llmhrl.learners.rollout import Collector
 from llmhrl.provenance import code_version
 from llmhrl.runner import build
 from llmhrl.runner.progress import Progress
-from llmhrl.runner.rundir import trim_metrics
+from llmhrl.runner.rundir import config_clash, trim_metrics
 from llmhrl.runner.train import restore, save_checkpoint
 from llmhrl.skills.base import SkillStatus, run_skill
 from llmhrl.skills.learned import SKILL_TYPES, FrozenPolicy, SubtaskEnv, obs_spec, skill_types
@@ -126,6 +127,8 @@ def pretrain_all(cfg: DictConfig, progress: bool = True) -> dict[str, dict]:
     job at that thread count."""
     types = check(cfg)
     out = Path(settings(cfg).out)
+    for t in types:  # before anything trains: a clash found after hours of other types' training
+        check_resumes_the_same(cfg, t, out / t)
     jobs = int(settings(cfg).get("jobs", 1))
     if jobs == 1 or len(types) == 1:
         return {t: pretrain(cfg, t, out / t, progress) for t in types}
@@ -186,8 +189,63 @@ def _pretrain_parallel(cfg: DictConfig, types: list[str], out: Path, jobs: int) 
     return {t: metas[t] for t in types}
 
 
+# the pretraining settings that say how a type is run, not what it learns: they may change
+# between starts; its budget may grow while it is unfinished (a checkpoint continues to it)
+_PRETRAIN_OPERATIONAL = ("types", "out", "jobs", "eval_episodes", "crafter")
+
+
+def type_settings(cfg: DictConfig, name: str) -> dict:
+    """What skill type ``name``'s training computes from: its env's pretraining settings for it
+    (its own budget and ``init_from`` source, not the other types'), the env's skill budget and
+    game settings, and the seed. Kept in ``<out>/settings.json``; a checkpoint resumes, and a
+    finished type is skipped, only under the same."""
+    p = settings(cfg)
+    own = {k: v for k, v in OmegaConf.to_container(p, resolve=True).items()
+           if k not in (*_PRETRAIN_OPERATIONAL, "steps", "env_steps", "finetune", "init_from")}
+    ft = p.get("finetune") or {}
+    main = int((p.get("steps") or {}).get(name, p.env_steps))
+    tuned = name in (ft.get("types") or [])
+    own.update(env=str(cfg.env.name), seed=int(cfg.seed), skill_budget=int(cfg.env.skill_budget),
+               init_from=_init_from(p, name), env_steps=main,
+               # the fine-tuning stage's starts matter only where it runs
+               finetune={"env_steps": int(ft.env_steps), "roam": float(ft.roam)} if tuned else {"env_steps": 0})
+    if cfg.env.name == "crafter":
+        own["game"] = OmegaConf.to_container(cfg.env.game, resolve=True)
+    return own
+
+
+def check_resumes_the_same(cfg: DictConfig, name: str, out: Path) -> None:
+    """Refuses to resume a checkpoint, or to skip a finished type, that was started with other
+    settings (:func:`type_settings`) than this pretraining's: resuming would mix two trainings,
+    and skipping would report the other one's weights and success as this one's. An unfinished
+    type may continue to a larger budget. Directories written before ``settings.json`` existed
+    are not checked."""
+    started = out / "settings.json"
+    finished = (out / f"{name}.json").exists()
+    if cfg.train.force or not started.exists() or not (finished or (out / "checkpoint.pt").exists()):
+        return
+    now = type_settings(cfg, name)
+    then = json.loads(started.read_text())
+    budgets = ("env_steps", "finetune.env_steps")
+    clash = [line for line in config_clash(then, now, uses_prior=False)
+             if finished or line.split(":")[0] not in budgets]
+    if not clash:
+        return
+    more = f" and {len(clash) - 4} more" if len(clash) > 4 else ""
+    what, why = (("a finished pretraining", "skipping it would report its weights and success as this one's")
+                 if finished else ("the checkpoint of a pretraining", "resuming it would mix two trainings"))
+    grow = finished and all(line.split(":")[0] in budgets for line in clash)
+    fixes = (f"Delete {out / (name + '.json')} to continue it from its checkpoint to the new budget, rerun"
+             if grow else "Rerun")
+    raise CheckpointMismatch(
+        f"skills pretrain {name}: {out} holds {what} with other settings ({'; '.join(clash[:4])}{more}): "
+        f"{why}. {fixes} with the settings of its settings.json, add train.force=true to retrain it "
+        f"from scratch, or choose another skills.pretrain.out")
+
+
 def pretrain(cfg: DictConfig, name: str, out: Path, progress: bool = True) -> dict:
     """Train skill type ``name`` into ``out``; returns its metadata (skips a finished type)."""
+    check_resumes_the_same(cfg, name, out)
     meta_path = out / f"{name}.json"
     if meta_path.exists() and not cfg.train.force:
         return json.loads(meta_path.read_text())
@@ -214,6 +272,7 @@ def pretrain(cfg: DictConfig, name: str, out: Path, progress: bool = True) -> di
     if cfg.train.force:
         ckpt.unlink(missing_ok=True)
         ckpt_main.unlink(missing_ok=True)
+    save_atomic_json(type_settings(cfg, name), out / "settings.json")
     if ckpt.exists():
         collector, state = restore(ckpt, learner, gen)
         iteration, episodes = state["iteration"], state["episodes"]
