@@ -40,6 +40,7 @@ def test_a_users_error_in_the_other_commands_is_its_message_not_a_traceback():
                        # a count of zero: refused before any work, not a crash after it
                        (("eval", "--episodes", "0", "/nonexistent/run"), "--episodes must be at least 1, got 0"),
                        (("bench", "--steps", "0"), "--steps must be at least 1, got 0"),
+                       (("bench", "--task", "unlock_rech"), "unknown task 'unlock_rech' (--task); choose from"),
                        # the file, not the temporary file written first, and why
                        (("prior", "export", "/nonexistent/dir/answers.jsonl"),
                         "cannot write /nonexistent/dir/answers.jsonl: its directory /nonexistent/dir does not exist")):

@@ -385,3 +385,12 @@ def test_robot_loop_runs_a_trained_table_on_the_fake_arm(arm, tiny_cfg, tmp_path
                         lambda q: asked.append(q) or True, echo=lambda *_: None)
     assert solved and sim._solved() and 6 <= len(asked) <= 8  # three picks and places (and moves)
     assert sum(line == "M2231 V1" for line in fake.lines) == 3
+
+
+def test_bench_of_a_block_world_task_reports_a_ratio():
+    """`llmhrl bench --task swap_blocks` benchmarks the block world's own skills (it once drove
+    them with MiniGrid's and crashed)."""
+    from llmhrl.runner.bench import bench
+
+    out = bench("swap_blocks", steps=300)
+    assert out["task"] == "swap_blocks" and out["bare_steps_per_s"] > 0 and out["ratio"] > 0

@@ -3,7 +3,8 @@ and the training throughput of the two learners.
 
 MiniGrid: against bare random MiniGrid steps on the same seeded layouts. Crafter: the option env
 in its pixel-free mode against stock ``crafter.Env`` random steps, which render every frame.
-SkillHack: against random keystrokes in the bare MiniHack env of the same level. Both sides run
+SkillHack: against random keystrokes in the bare MiniHack env of the same level. uArm: against
+random primitive commands of the bare block-world simulator. Both sides run
 in the same process and count their resets; the result is reported as a ratio.
 ``bench_learners``: primitive steps/s of PPO and of the IMPALA-style learner (its actor processes
 included) training the same task for the same budget, one after the other, as a ratio.
@@ -105,13 +106,34 @@ def bench_skillhack(task: str, steps: int = 5000, seed: int = 0) -> dict:
             "ratio": o["steps_per_s"] / bare, "option_decisions_per_s": o["decisions_per_s"]}
 
 
+def bench_uarm(task: str, steps: int = 20000, seed: int = 0) -> dict:
+    """The block world's option env (the uArm's hard-coded skills) against random primitive
+    commands of the bare simulator."""
+    from llmhrl.skills.uarm import uarm_skills
+
+    rng = np.random.default_rng(seed)
+    env = make_task(task)
+    bare = _bare_rate(env, list(range(env.action_space.n)), rng, steps, seed)
+    o = _option_env_rate(OptionEnv(make_task(task), uarm_skills()), rng, steps, seed)
+    return {"task": task, "bare_steps_per_s": bare, "option_env_steps_per_s": o["steps_per_s"],
+            "ratio": o["steps_per_s"] / bare, "option_decisions_per_s": o["decisions_per_s"]}
+
+
 def bench(task: str, steps: int = 20000, seed: int = 0) -> dict:
     """The benchmark of ``task``'s environment."""
-    from llmhrl.envs import task_env
-
-    family = task_env(task)
-    fn = {"crafter": bench_crafter, "skillhack": bench_skillhack}.get(family, bench_option_env)
+    family = check_task(task)
+    fn = {"crafter": bench_crafter, "skillhack": bench_skillhack, "uarm": bench_uarm}.get(family, bench_option_env)
     return fn(task, steps, seed)
+
+
+def check_task(task: str) -> str:
+    """``task``'s environment family; an unknown task is the user's error, naming the known ones."""
+    from llmhrl.envs import TASKS, task_env
+    from llmhrl.errors import UserError
+
+    if task not in TASKS:
+        raise UserError(f"unknown task {task!r} (--task); choose from {', '.join(sorted(TASKS))}")
+    return task_env(task)
 
 
 def bench_learners(task: str, steps: int = 20000, seed: int = 0) -> dict:
@@ -126,6 +148,7 @@ def bench_learners(task: str, steps: int = 20000, seed: int = 0) -> dict:
     from llmhrl.runner.conf import CONF_DIR
     from llmhrl.runner.train import train
 
+    check_task(task)
     out = {"task": task, "steps": steps}
     for name in ("ppo", "impala"):
         with initialize_config_dir(CONF_DIR, version_base="1.3"):
