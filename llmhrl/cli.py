@@ -186,10 +186,16 @@ def eval_cmd(
 
 
 @app.command()
-def groups() -> None:
+def groups(
+    group: str = typer.Argument(None, help="one group only (e.g. prior); default: every group"),
+) -> None:
     """List the config groups and their options."""
-    for g, opts in config_groups().items():
-        typer.echo(f"{g}: {', '.join(opts)}")
+    found = config_groups()
+    if group is not None and group not in found:
+        raise UserError(f"no config group {group!r}; the groups are {', '.join(found)}")
+    for g, opts in found.items():
+        if group in (None, g):
+            typer.echo(f"{g}: {', '.join(opts)}")
 
 
 @app.command()

@@ -140,6 +140,20 @@ def test_help_lists_groups():
     assert "key_corridor_v1" in hydra_help and "llmxhrl" in hydra_help
 
 
+def test_groups_lists_one_group_or_names_the_groups():
+    from typer.testing import CliRunner
+
+    from llmhrl.cli import app
+    from llmhrl.errors import UserError
+
+    r = CliRunner().invoke(app, ["groups", "prior"])
+    assert r.exit_code == 0 and r.output.startswith("prior: ") and len(r.output.splitlines()) == 1
+    assert "smollm" in r.output and "minilm" in r.output
+    r = CliRunner().invoke(app, ["groups", "priors"])  # CliRunner bypasses the one-line printer
+    assert isinstance(r.exception, UserError) and "no config group 'priors'; the groups are env" in str(r.exception)
+    assert len(CliRunner().invoke(app, ["groups"]).output.splitlines()) == len(config_groups())
+
+
 def test_help_joins_a_docstrings_lines_and_keeps_its_words():
     """A command's docstring reads as one paragraph in ``--help`` (Rich's default mode broke it
     where the source line ended), and markdown mode drops no word of it."""
