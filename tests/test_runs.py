@@ -400,3 +400,19 @@ def test_a_run_with_the_time_observation_feeds_it_to_the_learner(tiny_cfg, tmp_p
     assert embedded(tmp_path / "timed") and not embedded(tmp_path / "plain")
     assert _metrics(tmp_path / "timed") != _metrics(tmp_path / "plain")
     assert "success_rate" in _eval_raw(tmp_path / "timed")
+
+
+def test_eval_of_a_directory_above_runs_names_the_runs_below_it(tmp_path):
+    from llmhrl.runner.eval_run import evaluate_run
+
+    for seed in range(5):  # what a sweep leaves: run directories with their checkpoints
+        run = tmp_path / "sweep" / f"{seed}_unlock_reach_vanilla_none_seed{seed}"
+        run.mkdir(parents=True)
+        for name in ("metrics.jsonl", "checkpoint.pt", "config.yaml"):
+            (run / name).write_text("")
+    with pytest.raises(FileNotFoundError, match=r"It holds 5 runs below it: .*0_unlock_reach_vanilla_none_seed0, "
+                                                r".*1_unlock_reach_.*\(2 more\)"):
+        evaluate_run(tmp_path / "sweep")
+    with pytest.raises(FileNotFoundError) as e:
+        evaluate_run(tmp_path / "nowhere")
+    assert "below it" not in str(e.value)

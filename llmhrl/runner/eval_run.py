@@ -17,7 +17,8 @@ def evaluate_run(run_dir: Path, episodes: int | None = None, greedy: bool | None
     cfg_path, ckpt_path = run_dir / "config.yaml", run_dir / "checkpoint.pt"
     for p in (cfg_path, ckpt_path):
         if not p.exists():
-            raise FileNotFoundError(f"{p} not found: is {run_dir} a finished llmhrl run directory?")
+            raise FileNotFoundError(f"{p} not found: is {run_dir} a finished llmhrl run directory?"
+                                    + _runs_below(run_dir))
     import torch  # after the checks: a wrong directory is its error at once, not after torch loads
 
     from llmhrl.runner import build
@@ -39,3 +40,16 @@ def evaluate_run(run_dir: Path, episodes: int | None = None, greedy: bool | None
         old = json.loads(path.read_text()) if path.exists() else {}
         path.write_text(json.dumps({**old, **result}, indent=2))
     return result
+
+
+def _runs_below(root: Path, show: int = 3) -> str:
+    """`` It holds N runs: a, b, ...`` where ``root`` is a directory above run directories (a
+    sweep's, or ``runs/<task>``), so the error names what to evaluate instead."""
+    from llmhrl.analysis.summary import find_runs
+
+    found = [r for r in find_runs(root) if (r / "checkpoint.pt").exists()] if root.is_dir() else []
+    if not found:
+        return ""
+    more = f", ... ({len(found) - show} more)" if len(found) > show else ""
+    runs = "1 run" if len(found) == 1 else f"{len(found)} runs"
+    return f" It holds {runs} below it: {', '.join(map(str, found[:show]))}{more}"
