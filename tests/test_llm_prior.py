@@ -443,8 +443,12 @@ def _local_run_log(server, cache_dir, out, *extra):
 
 def test_a_local_llm_run_logs_no_litellm_info_and_reports_retries_once(server, cache_dir, tmp_path):
     server.fail_next = [500, 503]
+    gets = server.gets
     lines = _local_run_log(server, cache_dir, tmp_path / "quiet", "prior.backoff=0.05")  # retry soon
     assert len(server.counts) > 10  # the run did talk to the model
+    # it checked once that the server answers (GET /models), before it imported the training
+    # stack; building the run's prior did not ask again (IMPALA's actors: the test below)
+    assert server.gets - gets == 1, server.gets - gets
     assert not [x for x in lines if "LiteLLM" in x or "HTTP Request" in x], lines[:20]
     retries = [x for x in lines if "retry" in x and "rule-model" in x]
     # each retry once, in llmhrl's words, on the console and in the job log (same line twice)
@@ -475,9 +479,10 @@ def test_counters_of_an_older_checkpoint_read_zero():
 
 def test_a_run_reaches_the_server_once_before_it_trains(server, cache_dir, tmp_path):
     """`llmhrl train prior=local` checks that the server answers once (GET /models), before it
-    imports the training stack; building the run's prior does not ask again."""
+    imports the training stack; building the run's prior does not ask again (PPO's run: the log
+    test above), nor does each IMPALA actor, which builds its own prior."""
     env = {**os.environ, "LLMHRL_CACHE_DIR": str(cache_dir)}
-    for learner in ("ppo", "impala"):  # IMPALA's actor builds its own prior: no check of its own either
+    for learner in ("impala",):
         before = server.gets
         r = subprocess.run([sys.executable, "-m", "llmhrl.cli", "train", "prior=local",
                             f"prior.api_base={server.url}", "prior.model=rule-model", "prior.mode=batched",
