@@ -160,7 +160,7 @@ def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
               ckpt_path, [iteration, hl_steps, episodes], t_start)
     except PriorUnavailable as e:
         bar.close()
-        last = torch.load(ckpt_path, weights_only=False)["iteration"] if ckpt_path.exists() else None
+        last = torch.load(ckpt_path, weights_only=False, map_location="cpu")["iteration"] if ckpt_path.exists() else None
         where = (f"its last checkpoint (iteration {last}) is intact in {ckpt_path}" if last
                  else "no checkpoint had been written yet")
         raise PriorUnavailable(f"{e}\nThe run stopped: the prior could not answer; {where}. Fix the "
