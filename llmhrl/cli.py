@@ -80,6 +80,7 @@ def train(ctx: typer.Context) -> None:
     """
     from llmhrl.runner.entry import main
 
+    _check_launcher_args(ctx.args)
     _sigterm_is_ctrl_c()
     sys.argv = ["llmhrl train", *ctx.args]
     try:
@@ -93,6 +94,15 @@ def train(ctx: typer.Context) -> None:
             if hint:
                 typer.echo(hint, err=True)
         raise
+
+
+def _check_launcher_args(args: list[str]) -> None:
+    """A sweep's job count that joblib would refuse with a traceback after the sweep has started."""
+    for a in args:
+        key, _, value = a.lstrip("+").partition("=")
+        if key == "hydra.launcher.n_jobs" and value.strip() in ("0", "-0"):
+            raise UserError(f"{a} runs no job: give the number of jobs to run side by side "
+                            f"(hydra.launcher.n_jobs=2), or -1 for one per core")
 
 
 def unknown_setting_hint(args: list[str]) -> str | None:
@@ -125,7 +135,8 @@ def unknown_setting_hint(args: list[str]) -> str | None:
     lines = []
     for k, _ in pairs:
         # a setting of the composed config (one whose value is still ??? too: select reads it as absent)
-        if (k in groups or k.startswith("hydra.") or keys.get(k) == ""
+        # hydra/launcher=...: a group of Hydra's own, whose message lists its options
+        if (k in groups or k.startswith(("hydra.", "hydra/")) or keys.get(k) == ""
                 or OmegaConf.select(cfg, k, default=_NONE) is not _NONE):
             continue
         near = [m + keys[m] for m in difflib.get_close_matches(k, list(keys), n=3, cutoff=0.6)]

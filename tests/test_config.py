@@ -87,6 +87,14 @@ def test_a_run_refused_for_its_prior_says_why_once_and_exits_2(tmp_path):
 
     assert unknown_setting_hint(["prior=local", "prior.model=m"]) is None
     assert "prior.modl is not a setting" in unknown_setting_hint(["prior=local", "prior.modl=m"])
+    from llmhrl.cli import _check_launcher_args
+    from llmhrl.errors import UserError
+
+    with pytest.raises(UserError, match=r"hydra.launcher.n_jobs=0 runs no job"):
+        _check_launcher_args(["-m", "seed=0,1", "hydra.launcher.n_jobs=0"])
+    _check_launcher_args(["-m", "hydra.launcher.n_jobs=-1"])  # joblib's one job per core
+    # a mistyped launcher is Hydra's error alone (it lists the launchers), not "not a setting"
+    assert unknown_setting_hint(["-m", "seed=0,1", "hydra/launcher=nope"]) is None
     r = run_cli("train", "prior=local", "prior.api_base=http://127.0.0.1:9/v1", "prior.model=m",
                 f"hydra.run.dir={tmp_path}")
     assert r.returncode == 2 and r.stderr.startswith("Error: prior=local cannot reach "), r.stderr
