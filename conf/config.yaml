@@ -40,7 +40,8 @@ eval:
 
 hydra:
   run:
-    dir: runs/${task.name}/${method.name}/${prior.name}/seed${seed}
+    # skills=learned, learner=impala|qlearning add -learned, -impala, -qlearning to the method
+    dir: runs/${task.name}/${method.name}${run_variant:${skills.name},${learner.name}}/${prior.name}/seed${seed}
   sweep:
     dir: multirun/${now:%Y-%m-%d_%H-%M-%S}
     # a method that builds no prior is named "none", the simulated prior with its error rate

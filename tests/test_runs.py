@@ -416,3 +416,26 @@ def test_eval_of_a_directory_above_runs_names_the_runs_below_it(tmp_path):
     with pytest.raises(FileNotFoundError) as e:
         evaluate_run(tmp_path / "nowhere")
     assert "below it" not in str(e.value)
+
+
+def test_a_run_with_other_skills_or_learner_gets_its_own_directory():
+    """The documented `llmhrl train task=unlock_reach learner=impala` (SkillHack page) and
+    `... skills=learned` (skills page) beside the README's `llmhrl train env=minigrid method=llmxhrl`
+    in one checkout: each has its own run directory (they shared one, and the second was refused
+    as another run's checkpoint), and its log names it the same way."""
+    from hydra import compose, initialize_config_dir
+
+    from llmhrl.runner.conf import CONF_DIR
+    from llmhrl.runner.rundir import run_name
+
+    def run_dir(*overrides):
+        with initialize_config_dir(CONF_DIR, version_base="1.3"):
+            cfg = compose("config", overrides=list(overrides), return_hydra_config=True)
+        return cfg.hydra.run.dir, run_name(cfg)
+
+    assert run_dir("task=unlock_reach") == ("runs/unlock_reach/llmxhrl/minilm/seed0", "unlock_reach/llmxhrl/minilm/s0")
+    assert run_dir("task=unlock_reach", "learner=impala")[0] == "runs/unlock_reach/llmxhrl-impala/minilm/seed0"
+    assert run_dir("task=key_corridor_v1", "skills=learned", "learner=impala") == (
+        "runs/key_corridor_v1/llmxhrl-learned-impala/minilm/seed0", "key_corridor_v1/llmxhrl-learned-impala/minilm/s0")
+    assert run_dir("env=uarm", "task=swap_blocks", "learner=qlearning")[0] == \
+        "runs/swap_blocks/llmxhrl-qlearning/minilm/seed0"

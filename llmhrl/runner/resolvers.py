@@ -15,9 +15,19 @@ def prior_tag(name: str, error_rate=None, use_prior=True) -> str:
     return str(name)
 
 
+def run_variant(skills: str = "planner", learner: str = "ppo") -> str:
+    """What a run's directory adds to its method for choices other than the defaults:
+    ``-learned`` for the learned skills, ``-impala`` / ``-qlearning`` for another learner, so that
+    ``skills=learned`` or ``learner=impala`` beside the same task, method, prior and seed get a
+    directory of their own instead of another run's."""
+    return "".join(f"-{v}" for v, default in ((skills, "planner"), (learner, "ppo")) if str(v) != default)
+
+
 def register() -> None:
     if not OmegaConf.has_resolver("prior_tag"):
         OmegaConf.register_new_resolver("prior_tag", prior_tag)
+    if not OmegaConf.has_resolver("run_variant"):
+        OmegaConf.register_new_resolver("run_variant", run_variant)
 
 
 register()
