@@ -319,6 +319,16 @@ def prior_export(
         raise UserError(f"cannot write {file}: its directory {file.parent} does not exist (create it, "
                         f"or name a file in an existing directory)")
     cache = _cache(overrides)
+    held = cache.identities()
+    if not any((provider is None or p == provider) and (model is None or m == model) for p, m in held):
+        # an empty file would replay as a prior that knows nothing
+        if not held:
+            raise UserError(f"the answer cache {cache.directory} is empty: a run or `llmhrl prior warm` "
+                            f"with a language-model prior fills it (LLMHRL_CACHE_DIR or prior.cache_dir "
+                            f"name another cache)")
+        asked = " ".join(f"--{k} {v}" for k, v in (("provider", provider), ("model", model)) if v is not None)
+        have = ", ".join(f"--provider {p} --model {m} ({n})" for (p, m), n in sorted(held.items(), key=str))
+        raise UserError(f"no answer of {cache.directory} matches {asked}; it holds {have}")
     if file.is_dir():  # a directory of shards: the new answers go to its next file
         from llmhrl.priors.cache import next_shard
 

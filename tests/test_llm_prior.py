@@ -417,6 +417,29 @@ def test_gzip_export_filters_merges_and_a_corrupt_file_is_a_clear_error(tmp_path
         list(read_records(f))
 
 
+def test_exporting_no_answer_says_what_the_cache_holds(tmp_path, monkeypatch):
+    """`llmhrl prior export` that would write an empty file (an empty cache, or a filter that
+    matches nothing) stops saying so: replayed, such a file is a prior that knows nothing."""
+    from typer.testing import CliRunner
+
+    from llmhrl.cli import app
+    from llmhrl.errors import UserError
+
+    monkeypatch.setenv("LLMHRL_CACHE_DIR", str(tmp_path / "c"))
+    r = CliRunner().invoke(app, ["prior", "export", str(tmp_path / "a.jsonl")])
+    assert isinstance(r.exception, UserError) and "is empty" in str(r.exception), r.output
+    c = ResponseCache(tmp_path / "c")
+    c.set("k0", {"key": "k0", "prompt": "p", "identity": {"provider": "smollm", "model": "m"},
+                 "response": {"p_yes": [0.5]}})
+    c.close()
+    r = CliRunner().invoke(app, ["prior", "export", str(tmp_path / "a.jsonl"), "--provider", "local"])
+    assert isinstance(r.exception, UserError), r.output
+    assert "matches --provider local; it holds --provider smollm --model m (1)" in str(r.exception)
+    assert not (tmp_path / "a.jsonl").exists()
+    r = CliRunner().invoke(app, ["prior", "export", str(tmp_path / "a.jsonl"), "--provider", "smollm"])
+    assert r.exit_code == 0 and "exported 1 answers" in r.output, r.output
+
+
 def test_cache_is_bounded_in_size(tmp_path):
     c = ResponseCache(tmp_path / "c", size_limit_gb=200_000 / 2**30)  # about 200 kB
     blob = "x" * 2000

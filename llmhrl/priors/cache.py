@@ -97,6 +97,15 @@ class ResponseCache:
             if isinstance(rec, dict) and "prompt" in rec:
                 yield rec
 
+    def identities(self) -> dict[tuple, int]:
+        """How many records of each (provider, model) the cache holds."""
+        out: dict[tuple, int] = {}
+        for rec in self.records():
+            ident = rec.get("identity", {})
+            key = (ident.get("provider"), ident.get("model"))
+            out[key] = out.get(key, 0) + 1
+        return out
+
     def export(self, path: str | Path, provider: str | None = None, model: str | None = None,
                merge: bool = False) -> int:
         """Write every record (of ``provider`` and ``model`` only, where given) as one JSON line,
