@@ -132,12 +132,25 @@ def test_semantic_checks_name_the_fix():
                            ("learner.lr=-1", r"learner.lr must be a number > 0, got -1 \(conf/learner/ppo.yaml\)"),
                            ("learner.gamma=1.5", r"learner.gamma must be a number in \(0, 1\]"),
                            ("learner.skill_head=maybe", "learner.skill_head must be true or false"),
+                           # the method's schedule and the simulated prior's error rate (a TypeError
+                           # or ValueError traceback at the first decision before)
+                           ("method.lambda_schedule=cosine", "method.lambda_schedule must be a mapping"),
+                           ("method.lambda_schedule.kind=cosin",
+                            r"method.lambda_schedule.kind must be one of linear, cosine, exponential, constant, got 'cosin'"),
+                           ("method.lambda_schedule.end_frac=2", r"end_frac must be in \[0, 1\]"),
+                           ("method.lambda_schedule.start=high", "method.lambda_schedule.start must be a number"),
+                           ("+method.lambda_schedule.stop=0", "method.lambda_schedule has no setting stop"),
                            # what Hydra's message suggests for a mistyped key: an unused key, the
                            # defaults trained
                            ("+eval.evry=5", r"eval.evry is not a setting of eval; did you mean eval.every\?"),
                            ("+train.env_step=5", "did you mean train.env_steps")):
         with pytest.raises(build.ConfigError, match=says):
             build.check(make_cfg(override))
+    with pytest.raises(build.ConfigError, match=r"prior.error_rate must be a number in \[0, 1\].*got 1.5"):
+        build.check(make_cfg("prior=simulated", "prior.error_rate=1.5"))
+    build.check(make_cfg("method.lambda_schedule.kind=cosine"))  # every method's own schedule passes
+    for method in ("vanilla", "shaped", "oracle", "saycan"):
+        build.check(make_cfg(f"method={method}"))
 
 
 def test_help_lists_groups():

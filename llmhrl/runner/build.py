@@ -122,6 +122,39 @@ def check_learner(cfg: DictConfig) -> None:
             raise ConfigError(f"learner.{key} must be true or false, got {lcfg[key]!r}")
 
 
+LAMBDA_KINDS = ("linear", "cosine", "exponential", "constant")
+
+
+def check_method(cfg: DictConfig) -> None:
+    """The method's lambda schedule, and the simulated prior's error rate, within what they can be
+    (they were first read at the first decision, with a traceback)."""
+    sched = cfg.method.get("lambda_schedule")
+    where = f"(conf/method/{cfg.method.name}.yaml)"
+    if not isinstance(sched, DictConfig):
+        raise ConfigError(f"method.lambda_schedule must be a mapping (kind, start, end, end_frac), got "
+                          f"{sched!r}: set its kind with method.lambda_schedule.kind=..., one of "
+                          f"{', '.join(LAMBDA_KINDS)} {where}")
+    unknown = sorted(set(sched) - {"kind", "start", "end", "end_frac"})
+    if unknown:
+        raise ConfigError(f"method.lambda_schedule has no setting {', '.join(unknown)}; its settings are "
+                          f"kind, start, end, end_frac {where}")
+    if sched.get("kind", "linear") not in LAMBDA_KINDS:
+        raise ConfigError(f"method.lambda_schedule.kind must be one of {', '.join(LAMBDA_KINDS)}, got "
+                          f"{sched.kind!r} {where}")
+    for key in ("start", "end", "end_frac"):
+        value = sched.get(key)
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))):
+            raise ConfigError(f"method.lambda_schedule.{key} must be a number, got {value!r} {where}")
+    if not 0 <= float(sched.get("end_frac", 0.8)) <= 1:
+        raise ConfigError(f"method.lambda_schedule.end_frac must be in [0, 1] (the fraction of the budget "
+                          f"at which lambda reaches its end), got {sched.end_frac} {where}")
+    if cfg.method.use_prior and cfg.prior.name == "simulated":
+        rate = cfg.prior.get("error_rate")
+        if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not 0 <= rate <= 1:
+            raise ConfigError(f"prior.error_rate must be a number in [0, 1] (the chance that an answer "
+                              f"is flipped), got {rate!r}")
+
+
 def check_task(cfg: DictConfig) -> None:
     """The task exists and belongs to the config's env (``task=make_stone_pickaxe`` alone would
     otherwise pair Crafter's task with the default env's skills)."""
@@ -144,6 +177,7 @@ def check(cfg: DictConfig) -> None:
     _whole(cfg, "eval.every_episodes", 1, "", 20)
     check_task(cfg)
     check_learner(cfg)
+    check_method(cfg)
     if cfg.learner.name == "qlearning":
         _whole(cfg, "train.episodes", 1, ": learner=qlearning is budgeted in episodes; the uArm "
                "tasks set it, e.g. task=swap_blocks")
