@@ -140,12 +140,28 @@ def test_semantic_checks_name_the_fix():
                            ("method.lambda_schedule.end_frac=2", r"end_frac must be in \[0, 1\]"),
                            ("method.lambda_schedule.start=high", "method.lambda_schedule.start must be a number"),
                            ("+method.lambda_schedule.stop=0", "method.lambda_schedule has no setting stop"),
+                           # the run's other settings: episodes that end at once, a string read as
+                           # true, a crash at the first checkpoint or shaped step
+                           ("env.skill_budget=0", "env.skill_budget must be a whole number >= 1, got 0"),
+                           ("env.max_decisions=0", "env.max_decisions must be a whole number >= 1"),
+                           ("eval.greedy=maybe", "eval.greedy must be true or false, got 'maybe'"),
+                           ("train.progress=maybe", "train.progress must be true or false"),
+                           ("train.checkpoint_every=0", "train.checkpoint_every must be a whole number >= 1"),
+                           ("train.checkpoint_interval_s=-1", "train.checkpoint_interval_s must be a number >= 0"),
+                           ("method.shaping_reward=abc", "method.shaping_reward must be a number, got 'abc'"),
+                           ("prior.yes_margin=abc", "prior.yes_margin must be a number >= 0"),
+                           ("logger=wandb logger.mode=foo", "logger.mode must be auto, offline, online or disabled"),
                            # what Hydra's message suggests for a mistyped key: an unused key, the
                            # defaults trained
                            ("+eval.evry=5", r"eval.evry is not a setting of eval; did you mean eval.every\?"),
                            ("+train.env_step=5", "did you mean train.env_steps")):
         with pytest.raises(build.ConfigError, match=says):
-            build.check(make_cfg(override))
+            build.check(make_cfg(*override.split()))
+    with pytest.raises(build.ConfigError, match=r"prior.mode must be per_skill .* or batched"):
+        build.check(make_cfg("prior=local", "prior.model=m", "prior.preflight=false", "prior.mode=foo"))
+    with pytest.raises(build.ConfigError, match=r"skills.escape must be a whole number >= 1, got -1"):
+        build.check(make_cfg("skills=learned", "skills.escape=-1"))
+    build.check(make_cfg("skills=learned", "skills.escape=null"))  # off
     with pytest.raises(build.ConfigError, match=r"prior.error_rate must be a number in \[0, 1\].*got 1.5"):
         build.check(make_cfg("prior=simulated", "prior.error_rate=1.5"))
     build.check(make_cfg("method.lambda_schedule.kind=cosine"))  # every method's own schedule passes

@@ -124,6 +124,57 @@ def check_learner(cfg: DictConfig) -> None:
 
 LAMBDA_KINDS = ("linear", "cosine", "exponential", "constant")
 
+# settings read as true/false: a string there ("maybe") is truthy in Python and silently chose one
+_FLAGS = ("train.progress", "train.force", "eval.greedy", "env.time_obs", "method.use_prior",
+          "method.learns", "skills.sample")
+
+
+def _flag(cfg: DictConfig, key: str) -> None:
+    value = OmegaConf.select(cfg, key, default=None)
+    if value is not None and not isinstance(value, bool):
+        raise ConfigError(f"{key} must be true or false, got {value!r}")
+
+
+def _number(cfg: DictConfig, key: str, least: float | None = None, hint: str = "") -> None:
+    value = OmegaConf.select(cfg, key, default=None)
+    if value is None:
+        return
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or (least is not None and value < least):
+        want = "a number" + (f" >= {least:g}" if least is not None else "")
+        raise ConfigError(f"{key} must be {want}, got {value!r}{hint}")
+
+
+def check_settings(cfg: DictConfig) -> None:
+    """The run's other scalar settings, each within what it can be: a skill budget or an episode
+    length of 0 trained episodes that end at once, a string where a flag belongs chose true, and a
+    checkpoint interval of 0 or a non-numeric shaping reward crashed at the first iteration."""
+    for key in _FLAGS:
+        _flag(cfg, key)
+    _whole(cfg, "env.skill_budget", 1, " (primitive steps a skill may take)")
+    _whole(cfg, "env.max_decisions", 1, " (high-level decisions per episode)")
+    if OmegaConf.select(cfg, "task.max_decisions", default=None) is not None:
+        _whole(cfg, "task.max_decisions", 1, " (high-level decisions per episode)")
+    _whole(cfg, "train.checkpoint_every", 1, " (iterations between checkpoints)", 5)
+    _number(cfg, "train.checkpoint_interval_s", 0, " (seconds between checkpoints; 0: every checkpoint_every)")
+    _number(cfg, "method.shaping_reward", None, f" (conf/method/{cfg.method.name}.yaml)")
+    if cfg.method.use_prior:
+        mode = OmegaConf.select(cfg, "prior.mode", default=None)
+        if mode is not None and mode not in ("per_skill", "batched"):
+            raise ConfigError(f"prior.mode must be per_skill (one question per skill, the paper's) or "
+                              f"batched (one request per decision), got {mode!r}")
+        if cfg.prior.name == "minilm":
+            _whole(cfg, "prior.done_rank", 1, " (conf/prior/minilm.yaml)")
+            _number(cfg, "prior.constraint_threshold", None, " (conf/prior/minilm.yaml)")
+            _number(cfg, "prior.yes_margin", 0, " (conf/prior/minilm.yaml)")
+    if OmegaConf.select(cfg, "logger.name", default=None) == "wandb":
+        mode = OmegaConf.select(cfg, "logger.mode", default="auto")
+        if mode not in ("auto", "offline", "online", "disabled"):
+            raise ConfigError(f"logger.mode must be auto, offline, online or disabled, got {mode!r}")
+    if OmegaConf.select(cfg, "skills.name", default="planner") == "learned":
+        escape = OmegaConf.select(cfg, "skills.escape", default=None)
+        if escape is not None:
+            _whole(cfg, "skills.escape", 1, " (returns to a pose before the skill samples hotter; null: off)")
+
 
 def check_method(cfg: DictConfig) -> None:
     """The method's lambda schedule, and the simulated prior's error rate, within what they can be
@@ -178,6 +229,7 @@ def check(cfg: DictConfig) -> None:
     check_task(cfg)
     check_learner(cfg)
     check_method(cfg)
+    check_settings(cfg)
     if cfg.learner.name == "qlearning":
         _whole(cfg, "train.episodes", 1, ": learner=qlearning is budgeted in episodes; the uArm "
                "tasks set it, e.g. task=swap_blocks")
