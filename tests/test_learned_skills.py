@@ -650,6 +650,19 @@ def test_pretraining_jobs_must_be_positive():
 
     with pytest.raises(build.ConfigError, match="skills.pretrain.jobs"):
         pretrain_all(make_cfg(*PRETRAIN_TINY, "skills.pretrain.jobs=0"))
+    # the pretraining's learner and budgets, as the run's are checked (a traceback from torch or
+    # a pretraining of nothing before)
+    from llmhrl.runner.pretrain import check
+
+    for override, says in (("skills.pretrain.learner.lr=-1", r"skills.pretrain.learner.lr must be a number > 0"),
+                           ("skills.pretrain.learner.num_envs=0", "skills.pretrain.learner.num_envs must be a whole"),
+                           ("skills.pretrain.env_steps=0", "skills.pretrain.env_steps must be a whole number >= 1"),
+                           ("skills.pretrain.steps.open_box=abc", "skills.pretrain.steps.open_box must be a whole")):
+        with pytest.raises(build.ConfigError, match=says):
+            check(make_cfg("skills=learned", override))
+    check(make_cfg("skills=learned", "env=crafter", "skills.pretrain.env_steps=0"))  # Crafter's own replaces it
+    with pytest.raises(build.ConfigError, match="skills.pretrain.crafter.eval_episodes"):
+        check(make_cfg("skills=learned", "env=crafter", "skills.pretrain.crafter.eval_episodes=0"))
 
 
 def test_a_failed_type_stops_the_parallel_pretraining_at_once(tmp_path):

@@ -98,12 +98,14 @@ _LEARNER_UNIT = ("gamma", "gae_lambda")  # in (0, 1]
 _LEARNER_FLAGS = ("skill_head", "bootstrap_truncated", "normalize_advantage", "lr_decay")
 
 
-def check_learner(cfg: DictConfig) -> None:
-    """The learner's settings that the config has, each within what it can be."""
-    lcfg = cfg.learner
+def check_learner(cfg: DictConfig, section: str = "learner", where: str | None = None) -> None:
+    """The learner's settings that the config has (``section``: ``skills.pretrain.learner`` for
+    the skills' pretraining), each within what it can be."""
+    lcfg = OmegaConf.select(cfg, section)
+    where = where or f"conf/learner/{lcfg.get('name')}.yaml"
     for key in _LEARNER_COUNTS:
         if key in lcfg:
-            _whole(cfg, f"learner.{key}", 1)
+            _whole(cfg, f"{section}.{key}", 1)
     for key in (*_LEARNER_POSITIVE, *_LEARNER_NONNEGATIVE, *_LEARNER_UNIT):
         if key not in lcfg:
             continue
@@ -116,10 +118,10 @@ def check_learner(cfg: DictConfig) -> None:
         else:
             ok, want = number and value >= 0, "a number >= 0"
         if not ok:
-            raise ConfigError(f"learner.{key} must be {want}, got {value!r} (conf/learner/{lcfg.name}.yaml)")
+            raise ConfigError(f"{section}.{key} must be {want}, got {value!r} ({where})")
     for key in _LEARNER_FLAGS:
         if key in lcfg and not isinstance(lcfg[key], bool):
-            raise ConfigError(f"learner.{key} must be true or false, got {lcfg[key]!r}")
+            raise ConfigError(f"{section}.{key} must be true or false, got {lcfg[key]!r}")
 
 
 LAMBDA_KINDS = ("linear", "cosine", "exponential", "constant")

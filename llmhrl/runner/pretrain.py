@@ -56,6 +56,19 @@ def check(cfg: DictConfig) -> list[str]:
         raise build.ConfigError(f"unknown {cfg.env.name} skill type(s) {unknown}; choose from {list(known)}")
     if int(settings(cfg).get("jobs", 1)) < 1:
         raise build.ConfigError(f"skills.pretrain.jobs must be >= 1, got {settings(cfg).jobs}")
+    p = settings(cfg)
+    section = "skills.pretrain" if cfg.env.name == "minigrid" else "skills.pretrain.crafter"
+    # the env's settings as merged (Crafter's replace MiniGrid's), each named where it is set
+    merged = OmegaConf.create({"skills": {"pretrain": {"learner": p.learner}}})
+    build.check_learner(merged, "skills.pretrain.learner", "conf/skills/learned.yaml")
+    for key in ("env_steps", "eval_episodes"):
+        value = p.get(key)
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise build.ConfigError(f"{section}.{key} must be a whole number >= 1, got {value!r} "
+                                    f"(conf/skills/learned.yaml)")
+    for t, value in (p.get("steps") or {}).items():
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise build.ConfigError(f"{section}.steps.{t} must be a whole number >= 1, got {value!r}")
     _order(settings(cfg), types)  # an init_from cycle would wait forever
     return types
 
