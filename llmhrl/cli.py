@@ -100,7 +100,7 @@ def _check_launcher_args(args: list[str]) -> None:
     """A sweep's job count that joblib would refuse with a traceback after the sweep has started."""
     for a in args:
         key, _, value = a.lstrip("+").partition("=")
-        if key == "hydra.launcher.n_jobs" and value.strip() in ("0", "-0"):
+        if key == "hydra.launcher.n_jobs" and value.strip() == "0":
             raise UserError(f"{a} runs no job: give the number of jobs to run side by side "
                             f"(hydra.launcher.n_jobs=2), or -1 for one per core")
 

@@ -40,7 +40,7 @@ def test_a_users_error_in_the_other_commands_is_its_message_not_a_traceback():
                        # a count of zero: refused before any work, not a crash after it
                        (("eval", "--episodes", "0", "/nonexistent/run"), "--episodes must be at least 1, got 0"),
                        (("bench", "--steps", "0"), "--steps must be at least 1, got 0"),
-                       (("bench", "--task", "unlock_rech"), "unknown task 'unlock_rech' (--task); choose from"),
+                       (("bench", "--task", "unlock_rech"), "unknown task 'unlock_rech'; known tasks: battle,"),
                        # the file, not the temporary file written first, and why
                        (("prior", "export", "/nonexistent/dir/answers.jsonl"),
                         "cannot write /nonexistent/dir/answers.jsonl: its directory /nonexistent/dir does not exist")):
@@ -150,7 +150,7 @@ def test_semantic_checks_name_the_fix():
                            ("train.checkpoint_interval_s=-1", "train.checkpoint_interval_s must be a number >= 0"),
                            ("method.shaping_reward=abc", "method.shaping_reward must be a number, got 'abc'"),
                            ("prior.yes_margin=abc", "prior.yes_margin must be a number >= 0"),
-                           ("logger=wandb logger.mode=foo", "logger.mode must be auto, offline, online or disabled"),
+                           ("logger=wandb logger.mode=foo", "logger.mode must be one of auto, offline, online, disabled"),
                            # what Hydra's message suggests for a mistyped key: an unused key, the
                            # defaults trained
                            ("+eval.evry=5", r"eval.evry is not a setting of eval; did you mean eval.every\?"),

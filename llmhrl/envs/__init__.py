@@ -31,9 +31,16 @@ TASKS: dict[str, tuple[str, str]] = {
 }
 
 
+def _known(name: str) -> str:
+    if name not in TASKS:
+        raise ValueError(f"unknown task {name!r}; known tasks: {', '.join(sorted(TASKS))}")
+    return name
+
+
 def task_env(name: str) -> str:
-    """The environment family of a task: ``minigrid``, ``crafter``, ``skillhack`` or ``uarm``."""
-    return TASKS[name][1].split(".")[2]
+    """The environment family of a task: ``minigrid``, ``crafter``, ``skillhack`` or ``uarm``;
+    an unknown name fails with the valid list."""
+    return TASKS[_known(name)][1].split(".")[2]
 
 
 def register_all() -> None:
@@ -45,10 +52,8 @@ def register_all() -> None:
 
 def make_task(name: str, **kwargs) -> gym.Env:
     """Build the registered environment of task ``name``; unknown names fail with the valid list."""
-    if name not in TASKS:
-        raise ValueError(f"unknown task {name!r}; known tasks: {', '.join(sorted(TASKS))}")
     register_all()
-    return gym.make(TASKS[name][0], disable_env_checker=True, **kwargs)
+    return gym.make(TASKS[_known(name)][0], disable_env_checker=True, **kwargs)
 
 
 register_all()

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import math
 
+LAMBDA_KINDS = ("linear", "cosine", "exponential", "constant")
+
 
 def lambda_at(progress: float, kind: str = "linear", start: float = 1.0, end: float = 0.0,
               end_frac: float = 0.8) -> float:
@@ -23,5 +25,5 @@ def lambda_at(progress: float, kind: str = "linear", start: float = 1.0, end: fl
     elif kind == "constant":
         w = 1.0
     else:
-        raise ValueError(f"unknown lambda schedule {kind!r}; use linear, cosine, exponential or constant")
+        raise ValueError(f"unknown lambda schedule {kind!r}; use {', '.join(LAMBDA_KINDS)}")
     return end + (start - end) * w

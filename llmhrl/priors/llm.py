@@ -40,6 +40,9 @@ from llmhrl.priors.prompts import TEMPLATE_VERSION, PromptSet
 
 log = logging.getLogger("llmhrl.prior")
 
+# per_skill: one question per skill, the paper's; batched: one request per decision
+PROMPT_MODES = ("per_skill", "batched")
+
 
 class PriorUnavailable(UserError, RuntimeError):
     """The prior could not answer (retries exhausted, bad key, unknown prompt in a replay)."""
@@ -189,8 +192,8 @@ class LLMPrior(PriorProvider):
                  unparsed_value: float = 0.0, on_failure: str = "stop", max_tokens: int = 3,
                  batched_max_tokens: int = 512, temperature: float = 0.0, concurrency: int = 4):
         super().__init__()
-        if mode not in ("per_skill", "batched"):
-            raise ValueError(f"prior.mode must be per_skill or batched, got {mode!r}")
+        if mode not in PROMPT_MODES:
+            raise ValueError(f"prior.mode must be {' or '.join(PROMPT_MODES)}, got {mode!r}")
         if on_failure not in ("stop", "skip"):
             raise ValueError(f"prior.on_failure must be stop or skip, got {on_failure!r}")
         self.name, self.identity, self.client, self.prompts = name, identity, client, prompts

@@ -16,14 +16,20 @@ import numpy as np
 from llmhrl.priors.base import PriorProvider, PriorQuery
 
 
+def check_error_rate(rate) -> None:
+    """``prior.error_rate`` is the chance that an answer is flipped: a number in [0, 1]."""
+    if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not 0 <= rate <= 1:
+        raise ValueError(f"prior.error_rate must be a number in [0, 1] (the chance that an answer is "
+                         f"flipped), got {rate!r}")
+
+
 class SimulatedPrior(PriorProvider):
     is_language_model = False
     needs_oracle = True
 
     def __init__(self, error_rate: float = 0.0, seed: int = 0):
         super().__init__()
-        if not 0.0 <= error_rate <= 1.0:
-            raise ValueError(f"prior.error_rate must be in [0, 1], got {error_rate}")
+        check_error_rate(error_rate)
         self.error_rate, self.seed = float(error_rate), int(seed)
         self.name = f"simulated(error_rate={self.error_rate:g})"
 

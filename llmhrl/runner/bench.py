@@ -35,13 +35,21 @@ def _bare_rate(env, actions, rng, steps: int, seed: int) -> float:
     return n / (time.perf_counter() - t0)
 
 
-def bench_option_env(task: str, steps: int = 20000, seed: int = 0) -> dict:
+def _against_bare(task: str, actions, skills, steps: int, seed: int, bare_key: str = "bare_steps_per_s",
+                  unwrap: bool = False) -> dict:
+    """The option env of ``task`` under random skills of ``skills`` against random primitive
+    ``actions(env)`` of the bare env (gymnasium's wrappers included unless ``unwrap``), one after
+    the other from one generator."""
     rng = np.random.default_rng(seed)
-    bare = _bare_rate(make_task(task), list(range(7)), rng, steps, seed)
+    env = make_task(task).unwrapped if unwrap else make_task(task)
+    bare = _bare_rate(env, actions(env), rng, steps, seed)
+    o = _option_env_rate(OptionEnv(make_task(task), skills), rng, steps, seed)
+    return {"task": task, bare_key: bare, "option_env_steps_per_s": o["steps_per_s"],
+            "ratio": o["steps_per_s"] / bare, "option_decisions_per_s": o["decisions_per_s"]}
 
-    option = _option_env_rate(OptionEnv(make_task(task), minigrid_skills()), rng, steps, seed)
-    return {"task": task, "bare_steps_per_s": bare, "option_env_steps_per_s": option["steps_per_s"],
-            "ratio": option["steps_per_s"] / bare, "option_decisions_per_s": option["decisions_per_s"]}
+
+def bench_option_env(task: str, steps: int = 20000, seed: int = 0) -> dict:
+    return _against_bare(task, lambda env: list(range(7)), minigrid_skills(), steps, seed)
 
 
 def _option_env_rate(oenv: OptionEnv, rng, steps: int, seed: int) -> dict:
@@ -97,13 +105,9 @@ def bench_crafter(task: str, steps: int = 20000, seed: int = 0) -> dict:
 def bench_skillhack(task: str, steps: int = 5000, seed: int = 0) -> dict:
     from llmhrl.skills.skillhack import skillhack_skills
 
-    rng = np.random.default_rng(seed)
-    env = make_task(task).unwrapped
-    moves = [env.key(k) for k in b"hjklyubn"]  # random walking: NetHack's cheapest keystrokes
-    bare = _bare_rate(env, moves, rng, steps, seed)
-    o = _option_env_rate(OptionEnv(make_task(task), skillhack_skills()), rng, steps, seed)
-    return {"task": task, "bare_minihack_steps_per_s": bare, "option_env_steps_per_s": o["steps_per_s"],
-            "ratio": o["steps_per_s"] / bare, "option_decisions_per_s": o["decisions_per_s"]}
+    # random walking: NetHack's cheapest keystrokes
+    return _against_bare(task, lambda env: [env.key(k) for k in b"hjklyubn"], skillhack_skills(), steps, seed,
+                         "bare_minihack_steps_per_s", unwrap=True)
 
 
 def bench_uarm(task: str, steps: int = 20000, seed: int = 0) -> dict:
@@ -111,12 +115,7 @@ def bench_uarm(task: str, steps: int = 20000, seed: int = 0) -> dict:
     commands of the bare simulator."""
     from llmhrl.skills.uarm import uarm_skills
 
-    rng = np.random.default_rng(seed)
-    env = make_task(task)
-    bare = _bare_rate(env, list(range(env.action_space.n)), rng, steps, seed)
-    o = _option_env_rate(OptionEnv(make_task(task), uarm_skills()), rng, steps, seed)
-    return {"task": task, "bare_steps_per_s": bare, "option_env_steps_per_s": o["steps_per_s"],
-            "ratio": o["steps_per_s"] / bare, "option_decisions_per_s": o["decisions_per_s"]}
+    return _against_bare(task, lambda env: list(range(env.action_space.n)), uarm_skills(), steps, seed)
 
 
 def bench(task: str, steps: int = 20000, seed: int = 0) -> dict:
@@ -127,13 +126,14 @@ def bench(task: str, steps: int = 20000, seed: int = 0) -> dict:
 
 
 def check_task(task: str) -> str:
-    """``task``'s environment family; an unknown task is the user's error, naming the known ones."""
-    from llmhrl.envs import TASKS, task_env
+    """``task``'s environment family; an unknown task is the user's error (the env's message)."""
+    from llmhrl.envs import task_env
     from llmhrl.errors import UserError
 
-    if task not in TASKS:
-        raise UserError(f"unknown task {task!r} (--task); choose from {', '.join(sorted(TASKS))}")
-    return task_env(task)
+    try:
+        return task_env(task)
+    except ValueError as e:
+        raise UserError(f"{e} (--task)") from None
 
 
 def bench_learners(task: str, steps: int = 20000, seed: int = 0) -> dict:

@@ -71,6 +71,26 @@ def _whole(cfg: DictConfig, key: str, least: int, hint: str = "", default=None) 
         raise ConfigError(f"{key} must be a whole number >= {least}, got {value!r}{hint}")
 
 
+# settings read as true/false: a string there ("maybe") is truthy in Python and silently chose one
+_FLAGS = ("train.progress", "train.force", "eval.greedy", "env.time_obs", "method.use_prior",
+          "method.learns", "skills.sample")
+
+
+def _flag(cfg: DictConfig, key: str) -> None:
+    value = OmegaConf.select(cfg, key, default=None)
+    if value is not None and not isinstance(value, bool):
+        raise ConfigError(f"{key} must be true or false, got {value!r}")
+
+
+def _number(cfg: DictConfig, key: str, least: float | None = None, hint: str = "") -> None:
+    value = OmegaConf.select(cfg, key, default=None)
+    if value is None:
+        return
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or (least is not None and value < least):
+        want = "a number" + (f" >= {least:g}" if least is not None else "")
+        raise ConfigError(f"{key} must be {want}, got {value!r}{hint}")
+
+
 def _known_sections(cfg: DictConfig) -> None:
     """``train`` and ``eval`` hold exactly the settings of conf/config.yaml: a key added to them
     (``+eval.evry=5``, as Hydra suggests for a mistyped one) would be read by nothing, and the
@@ -120,30 +140,7 @@ def check_learner(cfg: DictConfig, section: str = "learner", where: str | None =
         if not ok:
             raise ConfigError(f"{section}.{key} must be {want}, got {value!r} ({where})")
     for key in _LEARNER_FLAGS:
-        if key in lcfg and not isinstance(lcfg[key], bool):
-            raise ConfigError(f"{section}.{key} must be true or false, got {lcfg[key]!r}")
-
-
-LAMBDA_KINDS = ("linear", "cosine", "exponential", "constant")
-
-# settings read as true/false: a string there ("maybe") is truthy in Python and silently chose one
-_FLAGS = ("train.progress", "train.force", "eval.greedy", "env.time_obs", "method.use_prior",
-          "method.learns", "skills.sample")
-
-
-def _flag(cfg: DictConfig, key: str) -> None:
-    value = OmegaConf.select(cfg, key, default=None)
-    if value is not None and not isinstance(value, bool):
-        raise ConfigError(f"{key} must be true or false, got {value!r}")
-
-
-def _number(cfg: DictConfig, key: str, least: float | None = None, hint: str = "") -> None:
-    value = OmegaConf.select(cfg, key, default=None)
-    if value is None:
-        return
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or (least is not None and value < least):
-        want = "a number" + (f" >= {least:g}" if least is not None else "")
-        raise ConfigError(f"{key} must be {want}, got {value!r}{hint}")
+        _flag(cfg, f"{section}.{key}")
 
 
 def check_settings(cfg: DictConfig) -> None:
@@ -160,8 +157,10 @@ def check_settings(cfg: DictConfig) -> None:
     _number(cfg, "train.checkpoint_interval_s", 0, " (seconds between checkpoints; 0: every checkpoint_every)")
     _number(cfg, "method.shaping_reward", None, f" (conf/method/{cfg.method.name}.yaml)")
     if cfg.method.use_prior:
+        from llmhrl.priors.llm import PROMPT_MODES
+
         mode = OmegaConf.select(cfg, "prior.mode", default=None)
-        if mode is not None and mode not in ("per_skill", "batched"):
+        if mode is not None and mode not in PROMPT_MODES:
             raise ConfigError(f"prior.mode must be per_skill (one question per skill, the paper's) or "
                               f"batched (one request per decision), got {mode!r}")
         if cfg.prior.name == "minilm":
@@ -169,9 +168,11 @@ def check_settings(cfg: DictConfig) -> None:
             _number(cfg, "prior.constraint_threshold", None, " (conf/prior/minilm.yaml)")
             _number(cfg, "prior.yes_margin", 0, " (conf/prior/minilm.yaml)")
     if OmegaConf.select(cfg, "logger.name", default=None) == "wandb":
+        from llmhrl.runner.loggers import WANDB_MODES
+
         mode = OmegaConf.select(cfg, "logger.mode", default="auto")
-        if mode not in ("auto", "offline", "online", "disabled"):
-            raise ConfigError(f"logger.mode must be auto, offline, online or disabled, got {mode!r}")
+        if mode not in WANDB_MODES:
+            raise ConfigError(f"logger.mode must be one of {', '.join(WANDB_MODES)}, got {mode!r}")
     if OmegaConf.select(cfg, "skills.name", default="planner") == "learned":
         escape = OmegaConf.select(cfg, "skills.escape", default=None)
         if escape is not None:
@@ -181,6 +182,8 @@ def check_settings(cfg: DictConfig) -> None:
 def check_method(cfg: DictConfig) -> None:
     """The method's lambda schedule, and the simulated prior's error rate, within what they can be
     (they were first read at the first decision, with a traceback)."""
+    from llmhrl.learners.schedules import LAMBDA_KINDS
+
     sched = cfg.method.get("lambda_schedule")
     where = f"(conf/method/{cfg.method.name}.yaml)"
     if not isinstance(sched, DictConfig):
@@ -202,10 +205,12 @@ def check_method(cfg: DictConfig) -> None:
         raise ConfigError(f"method.lambda_schedule.end_frac must be in [0, 1] (the fraction of the budget "
                           f"at which lambda reaches its end), got {sched.end_frac} {where}")
     if cfg.method.use_prior and cfg.prior.name == "simulated":
-        rate = cfg.prior.get("error_rate")
-        if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not 0 <= rate <= 1:
-            raise ConfigError(f"prior.error_rate must be a number in [0, 1] (the chance that an answer "
-                              f"is flipped), got {rate!r}")
+        from llmhrl.priors.simulated import check_error_rate
+
+        try:
+            check_error_rate(cfg.prior.get("error_rate"))
+        except ValueError as e:
+            raise ConfigError(str(e)) from None
 
 
 def check_task(cfg: DictConfig) -> None:

@@ -40,6 +40,9 @@ class WandbLogger:
         self.run.finish()  # the basic launcher runs every job in one process
 
 
+WANDB_MODES = ("auto", "offline", "online", "disabled")
+
+
 def wandb_mode(mode: str) -> str:
     """``auto``: online only when the user is logged in to wandb, else offline."""
     if mode != "auto":

@@ -37,7 +37,7 @@ from llmhrl.learners.rollout import Collector
 from llmhrl.provenance import code_version
 from llmhrl.runner import build
 from llmhrl.runner.progress import Progress
-from llmhrl.runner.rundir import config_clash, trim_metrics
+from llmhrl.runner.rundir import clash_text, config_clash, trim_metrics
 from llmhrl.runner.train import restore, save_checkpoint
 from llmhrl.skills.base import SkillStatus, run_skill
 from llmhrl.skills.learned import SKILL_TYPES, FrozenPolicy, SubtaskEnv, obs_spec, skill_types
@@ -56,19 +56,15 @@ def check(cfg: DictConfig) -> list[str]:
         raise build.ConfigError(f"unknown {cfg.env.name} skill type(s) {unknown}; choose from {list(known)}")
     if int(settings(cfg).get("jobs", 1)) < 1:
         raise build.ConfigError(f"skills.pretrain.jobs must be >= 1, got {settings(cfg).jobs}")
+    # the env's settings as merged (Crafter's replace MiniGrid's), checked as the run's are and
+    # named where they are set: the learner under skills.pretrain, the budgets under the env's section
     p = settings(cfg)
     section = "skills.pretrain" if cfg.env.name == "minigrid" else "skills.pretrain.crafter"
-    # the env's settings as merged (Crafter's replace MiniGrid's), each named where it is set
-    merged = OmegaConf.create({"skills": {"pretrain": {"learner": p.learner}}})
-    build.check_learner(merged, "skills.pretrain.learner", "conf/skills/learned.yaml")
-    for key in ("env_steps", "eval_episodes"):
-        value = p.get(key)
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise build.ConfigError(f"{section}.{key} must be a whole number >= 1, got {value!r} "
-                                    f"(conf/skills/learned.yaml)")
-    for t, value in (p.get("steps") or {}).items():
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise build.ConfigError(f"{section}.steps.{t} must be a whole number >= 1, got {value!r}")
+    view = OmegaConf.create({"skills": {"pretrain": {"learner": p.learner}}})
+    OmegaConf.update(view, section, {k: p.get(k) for k in ("env_steps", "eval_episodes", "steps")}, merge=True)
+    build.check_learner(view, "skills.pretrain.learner", "conf/skills/learned.yaml")
+    for key in ("env_steps", "eval_episodes", *(f"steps.{t}" for t in p.get("steps") or {})):
+        build._whole(view, f"{section}.{key}", 1, " (conf/skills/learned.yaml)")
     _order(settings(cfg), types)  # an init_from cycle would wait forever
     return types
 
@@ -244,14 +240,13 @@ def check_resumes_the_same(cfg: DictConfig, name: str, out: Path) -> None:
              if finished or line.split(":")[0] not in budgets]
     if not clash:
         return
-    more = f" and {len(clash) - 4} more" if len(clash) > 4 else ""
     what, why = (("a finished pretraining", "skipping it would report its weights and success as this one's")
                  if finished else ("the checkpoint of a pretraining", "resuming it would mix two trainings"))
     grow = finished and all(line.split(":")[0] in budgets for line in clash)
     fixes = (f"Delete {out / (name + '.json')} to continue it from its checkpoint to the new budget, rerun"
              if grow else "Rerun")
     raise CheckpointMismatch(
-        f"skills pretrain {name}: {out} holds {what} with other settings ({'; '.join(clash[:4])}{more}): "
+        f"skills pretrain {name}: {out} holds {what} with other settings ({clash_text(clash)}): "
         f"{why}. {fixes} with the settings of its settings.json, add train.force=true to retrain it "
         f"from scratch, or choose another skills.pretrain.out")
 

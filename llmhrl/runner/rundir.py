@@ -73,6 +73,12 @@ _PRIOR_OPERATIONAL = {"api_base", "api_key_env", "on_failure", "timeout", "retri
                       "preflight", "verbose", "threads", "device", "batch_size", "shipped"}
 
 
+def clash_text(clash: list[str], show: int = 4) -> str:
+    """The first settings of a :func:`config_clash`, and how many more."""
+    more = f" and {len(clash) - show} more" if len(clash) > show else ""
+    return f"{'; '.join(clash[:show])}{more}"
+
+
 def config_clash(started: dict, now: dict, uses_prior: bool) -> list[str]:
     """The settings in which a run's config of now differs from the one its checkpoint was
     started with (``old -> new``), leaving out those under which a run may resume; settings

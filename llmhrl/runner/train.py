@@ -27,7 +27,7 @@ from llmhrl.runner.conf import task_skills_settings
 from llmhrl.runner.evaluate import evaluate, evaluate_fixed
 from llmhrl.runner.loggers import make_logger
 from llmhrl.runner.progress import Progress
-from llmhrl.runner.rundir import (LOADED_VERSION, config_clash, run_name, save_atomic, trim_metrics,  # noqa: F401
+from llmhrl.runner.rundir import (LOADED_VERSION, clash_text, config_clash, run_name, save_atomic, trim_metrics,  # noqa: F401
                                   write_eval)
 from llmhrl.runner.runlog import RunLog
 
@@ -82,11 +82,10 @@ def _check_resumes_the_same_run(cfg: DictConfig, out: Path) -> None:
     clash = config_clash(OmegaConf.to_container(OmegaConf.load(started)),
                          OmegaConf.to_container(cfg, resolve=True), bool(cfg.method.use_prior))
     if clash:
-        more = f" and {len(clash) - 4} more" if len(clash) > 4 else ""
         what, why = (("a finished run", "skipping as finished would report its result as this run's")
                      if finished else ("the checkpoint of a run", "resuming it would mix two runs"))
         raise CheckpointMismatch(
-            f"{out} holds {what} started with other settings ({'; '.join(clash[:4])}{more}): {why}. "
+            f"{out} holds {what} started with other settings ({clash_text(clash)}): {why}. "
             f"Rerun with the settings of its config.yaml, add train.force=true to retrain it from "
             f"scratch, or give this run another hydra.run.dir")
 
