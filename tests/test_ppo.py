@@ -146,6 +146,58 @@ def test_grid_cells_in_one_combined_table_give_the_per_channel_sum():
         enc(bad)
 
 
+def test_trunk_multiplies_only_the_inputs_that_differ_between_rows():
+    """Where a gradient is recorded, the trunk's first layer takes the inputs that every row of
+    the batch shares (walls, padding) as one vector added to the bias: the same layer up to float
+    summation order, with the same gradients; a batch without shared inputs, or not flat, takes
+    the plain layer."""
+    from llmhrl.learners.ppo import PPOConfig, Trunk
+
+    torch.manual_seed(0)
+    spec = {"image": ((5, 5, 3), (11, 6, 3)), "goal_tokens": ((6,), 20), "last_skills": ((2,), 9)}
+    trunk = Trunk(spec, PPOConfig(hidden=32, embed_dim=4))
+    n = 64
+    image = torch.stack([torch.randint(0, m, (n, 5, 5)) for m in (11, 6, 3)], -1)
+    image[:, 0] = image[:1, 0]  # a wall row, the same in every row of the batch
+    image[:, :, 4] = image[:1, :, 4]
+    goal = torch.randint(0, 20, (n, 6))
+    goal[:, 3:] = 0  # padding
+    last = torch.randint(0, 9, (n, 2))
+    obs = [goal, image, last]  # the trunk's keys, sorted
+    assert trunk.encoder.keys == ["goal_tokens", "image", "last_skills"]
+    x_var, e_const, pos_var, pos_const = trunk.encoder.split(*obs)
+    full = trunk.encoder(*obs)
+    d = 4
+    cols = lambda pos: (pos.unsqueeze(1) * d + torch.arange(d)).reshape(-1)  # noqa: E731
+    assert len(pos_const) == 3 + 9 and len(pos_var) + len(pos_const) == 6 + 25 + 2
+    assert torch.equal(full[:, cols(pos_var)], x_var)
+    assert torch.equal(full[:, cols(pos_const)], e_const.expand(n, -1))
+
+    w = torch.randn(n, 32)
+    params = list(trunk.parameters())
+    got = trunk(*obs)
+    expected = trunk.net(full)
+    assert got.grad_fn is not None and not torch.equal(got, expected)  # the split layer ran
+    torch.testing.assert_close(got, expected, rtol=0, atol=1e-6)
+    g_got = torch.autograd.grad((got * w).sum(), params)
+    g_exp = torch.autograd.grad((trunk.net(trunk.encoder(*obs)) * w).sum(), params)
+    for a, b in zip(g_got, g_exp):
+        torch.testing.assert_close(a, b, rtol=1e-5, atol=1e-5)
+    with torch.no_grad():  # collection and evaluation: the plain layer
+        assert torch.equal(trunk(*obs), trunk.net(trunk.encoder(*obs)))
+
+    same = [o[:1].expand(n, *o.shape[1:]) for o in obs]  # every input shared: no varying part
+    torch.testing.assert_close(trunk(*same), trunk.net(trunk.encoder(*same)), rtol=0, atol=1e-6)
+    distinct = [goal, image.clone(), last]
+    distinct[1][:, 0, 0, 0] = torch.arange(n) % 11
+    distinct[0][:, 3:] = torch.arange(n).unsqueeze(1) % 20
+    distinct[1][:, :, 4, 0] = torch.arange(n).unsqueeze(1) % 11
+    distinct[1][:, 0, :, 0] = torch.arange(n).unsqueeze(1) % 11
+    assert trunk.encoder.split(*distinct) is None  # nothing shared: the plain layer
+    assert trunk.encoder.split(*[o.unsqueeze(0) for o in obs]) is None  # [T, B, ...]: plain
+    assert trunk.encoder.split(*[o[:1] for o in obs]) is None  # one row
+
+
 def test_torch_threads_setting():
     import os
 
@@ -161,7 +213,8 @@ def test_direct_module_calls_equal_the_tensordict_modules_the_loss_runs(tiny_cfg
     cfg, envs, learner, collector, prior = _setup(tiny_cfg)
     td = learner.obs_td(collector.obs)
     td["prior_bias"] = prior(envs) * 0.5
-    wrapped = learner.actor.module[0](learner.common(td.clone()))
+    with torch.no_grad():  # as act runs (with a gradient the trunk splits its first layer)
+        wrapped = learner.actor.module[0](learner.common(td.clone()))
     assert torch.equal(learner.logits(td), wrapped["logits"])
     assert torch.equal(learner.value(td), learner.critic(wrapped)["state_value"])
     torch.manual_seed(3)

@@ -93,6 +93,64 @@ class ObsEncoder(nn.Module):
                 parts.append(e.flatten(start_dim=e.dim() - nd - 1))
         return torch.cat(parts, dim=-1)
 
+    def split(self, *obs: torch.Tensor):
+        """The encoding of a flat batch split into the input positions (a grid cell, a goal
+        token: ``embed_dim`` columns of :meth:`forward`'s output each) whose index differs between
+        its rows and those where it is the same in every row: ``(x_var [B, V * d], e_const
+        [C * d], pos_var [V], pos_const [C])``, the embeddings of each part and the positions in
+        :meth:`forward`'s order (its output's columns ``p * d ... p * d + d - 1`` for position
+        p). None where no position is the same in every row, the batch is not flat or has fewer
+        than 2 rows, or a grid's channels have no combined table."""
+        var, const, pos_var, pos_const = [], [], [], []
+        off = 0
+        for k, nd, x in zip(self.keys, self.ndims, obs):
+            if x.dim() != nd + 1 or x.shape[0] < 2:
+                return None
+            x = x.long()
+            if self.grid[k]:
+                found = self._cell_index(self.embeds[k], x)
+                if found is None:
+                    return None
+                table, idx = found
+            else:
+                table, idx = self.embeds[k].weight, x
+            idx = idx.reshape(x.shape[0], -1)
+            same = (idx == idx[:1]).all(0)
+            pos_v, pos_c = (~same).nonzero().squeeze(1), same.nonzero().squeeze(1)
+            pos_var.append(pos_v + off)
+            pos_const.append(pos_c + off)
+            var.append(_lookup(table, idx.index_select(1, pos_v)).flatten(1))
+            const.append(_lookup(table, idx[0].index_select(0, pos_c)).reshape(-1))
+            off += idx.shape[1]
+        pos_const = torch.cat(pos_const)
+        if len(pos_const) == 0:
+            return None
+        return torch.cat(var, 1), torch.cat(const), torch.cat(pos_var), pos_const
+
+    @staticmethod
+    def _cell_index(tables: nn.ModuleList, x: torch.Tensor, cache: dict | None = None,
+                    key: str = ""):
+        """``(combined, index)`` with ``combined[index]`` each cell's embedding (see
+        :meth:`_cells`); None where the channels' tables are too large to combine."""
+        sizes = [t.num_embeddings for t in tables]
+        if not (len(tables) > 1 and math.prod(sizes) <= _MAX_COMBINED_ROWS):
+            return None
+        combined = None if cache is None else cache.get(("cells", key))
+        if combined is None:
+            for c, table in enumerate(tables):
+                w = table.weight.view(*(1,) * c, sizes[c], *(1,) * (len(tables) - c - 1), -1)
+                combined = w if combined is None else combined + w
+            combined = combined.reshape(-1, combined.shape[-1])
+            if cache is not None:
+                cache[("cells", key)] = combined
+        index = x[..., 0]
+        for c in range(1, len(sizes)):
+            index = index * sizes[c] + x[..., c]
+        # what each lookup would raise (amax over rows: amin over dims is 20x slower than min)
+        if bool((x.min() < 0) | (x.reshape(-1, len(sizes)).amax(0) >= x.new_tensor(sizes)).any()):
+            raise IndexError(f"an observation channel is outside its table (sizes {sizes})")
+        return combined, index
+
     @staticmethod
     def _cells(tables: nn.ModuleList, x: torch.Tensor, cache: dict | None = None,
                key: str = "") -> torch.Tensor:
@@ -102,23 +160,9 @@ class ObsEncoder(nn.Module):
         ``(t0[i] + t1[j]) + t2[k]`` (the same additions in the same order, so the same values),
         indexed by ``(x0 * n1 + x1) * n2 + x2``: one gather and one accumulation in the backward
         instead of one per channel. The parameters are the channels' tables either way."""
-        sizes = [t.num_embeddings for t in tables]
-        if len(tables) > 1 and math.prod(sizes) <= _MAX_COMBINED_ROWS:
-            combined = None if cache is None else cache.get(("cells", key))
-            if combined is None:
-                for c, table in enumerate(tables):
-                    w = table.weight.view(*(1,) * c, sizes[c], *(1,) * (len(tables) - c - 1), -1)
-                    combined = w if combined is None else combined + w
-                combined = combined.reshape(-1, combined.shape[-1])
-                if cache is not None:
-                    cache[("cells", key)] = combined
-            index = x[..., 0]
-            for c in range(1, len(sizes)):
-                index = index * sizes[c] + x[..., c]
-            # what each lookup would raise (amax over rows: amin over dims is 20x slower than min)
-            if bool((x.min() < 0) | (x.reshape(-1, len(sizes)).amax(0) >= x.new_tensor(sizes)).any()):
-                raise IndexError(f"an observation channel is outside its table (sizes {sizes})")
-            return _lookup(combined, index)
+        found = ObsEncoder._cell_index(tables, x, cache, key)
+        if found is not None:
+            return _lookup(*found)
         return sum(table(x[..., c]) for c, table in enumerate(tables))
 
 
@@ -166,6 +210,38 @@ def _lookup(weight: torch.Tensor, x: torch.Tensor) -> torch.Tensor:
     return nn.functional.embedding(x, weight)
 
 
+class _SplitLinear(torch.autograd.Function):
+    """``Linear(W, b)`` of a batch whose inputs at positions ``pos_const`` are ``e_const`` in every
+    row: ``x_var @ W_var.T + (b + W_const @ e_const)``, where ``W_var`` and ``W_const`` are W's
+    columns of the positions ``pos_var`` and ``pos_const`` (each position is ``d`` columns: one
+    embedding). The backward writes W's gradient into one buffer, block by block (``g.T @ x_var``
+    and ``outer(sum_b g_b, e_const)``), instead of autograd's zeroed buffer and scatter for each
+    ``index_select`` of W."""
+
+    @staticmethod
+    def forward(ctx, x_var, e_const, pos_var, pos_const, weight, bias):
+        h, k = weight.shape
+        d = k // (len(pos_var) + len(pos_const))
+        # W's columns of the varying inputs, then the shared ones: one copy, then two views
+        wp = weight.view(h, -1, d).index_select(1, torch.cat([pos_var, pos_const])).view(h, k)
+        v = x_var.shape[1]
+        out = torch.addmm(torch.addmv(bias, wp[:, v:], e_const), x_var, wp[:, :v].t())
+        ctx.save_for_backward(x_var, e_const, pos_var, pos_const, wp)
+        ctx.d = d
+        return out
+
+    @staticmethod
+    def backward(ctx, g):
+        x_var, e_const, pos_var, pos_const, wp = ctx.saved_tensors
+        h, d, v = wp.shape[0], ctx.d, x_var.shape[1]
+        g_sum = g.sum(0)
+        gw = g.new_empty(wp.shape)
+        blocks = gw.view(h, -1, d)
+        blocks.index_copy_(1, pos_var, torch.mm(g.t(), x_var).view(h, -1, d))
+        blocks.index_copy_(1, pos_const, torch.outer(g_sum, e_const).view(h, -1, d))
+        return torch.mm(g, wp[:, :v]), torch.mv(wp[:, v:].t(), g_sum), None, None, gw, g_sum
+
+
 class FastEmbedding(nn.Embedding):
     """``nn.Embedding`` with the same parameters and values and a faster CPU backward."""
 
@@ -182,6 +258,17 @@ class Trunk(nn.Module):
         self.net = nn.Sequential(nn.Linear(self.encoder.out_dim, cfg.hidden), nn.Tanh())
 
     def forward(self, *obs: torch.Tensor, cache: dict | None = None) -> torch.Tensor:
+        """Where a gradient is recorded (the update's minibatches), the first layer multiplies
+        only the inputs that differ between rows (:meth:`ObsEncoder.split`): the inputs that every
+        row shares (MiniGrid's walls, a goal's padding: about half of KeyCorridor v1's 1576) add
+        the same ``W_const @ e_const`` to every row, computed once and added to the bias. The
+        same products, summed in another order; the gradients likewise (the shared inputs' as
+        ``(sum_b g_b) e`` instead of ``sum_b (g_b e)``)."""
+        if cache is None and torch.is_grad_enabled():
+            split = self.encoder.split(*obs)
+            if split is not None:
+                lin = self.net[0]
+                return self.net[1](_SplitLinear.apply(*split, lin.weight, lin.bias))
         return self.net(self.encoder(*obs, cache=cache))
 
 
