@@ -331,7 +331,9 @@ def test_goal_cache_gives_the_uncached_logits_and_empties_when_parameters_change
 def test_loss_terms_are_clip_ppo_loss_bit_for_bit(tiny_cfg, skill_head):
     """The update's loss (computed on the tensors) gives TorchRL's ClipPPOLoss terms and, from
     their sum, the same clipped gradients bit for bit: on fresh data (ratio 1) and after steps that
-    move the policy far enough for the clipping to act."""
+    move the policy far enough for the clipping to act. With the networks run once per distinct
+    observation of the minibatch (``dedupe``, the default), the same terms and gradients up to
+    float summation order."""
     cfg, envs, learner, collector, prior = _setup(tiny_cfg)
     if not skill_head:
         cfg = tiny_cfg("prior=simulated", "learner.skill_head=false")
@@ -343,18 +345,28 @@ def test_loss_terms_are_clip_ppo_loss_bit_for_bit(tiny_cfg, skill_head):
     for group in learner.optim.param_groups:
         group["lr"] = 0.02  # large steps: the ratios leave the clip range
     gen = torch.Generator().manual_seed(0)
-    clipped = []
+    clipped, repeats = [], 0
+    terms = ("loss_objective", "loss_critic", "loss_entropy", "entropy", "clip_fraction", "kl_approx")
     for step in range(6):
         mb = flat[torch.randperm(flat.batch_size[0], generator=gen)[:32]]
         ref = learner.backward(mb, learner.loss_td)  # through ClipPPOLoss
         ref_grads = [p.grad.clone() for p in learner.params]
-        out = learner.backward({k: mb[k] for k in learner.loss_keys})  # what update() runs
-        for k in ("loss_objective", "loss_critic", "loss_entropy", "entropy", "clip_fraction", "kl_approx"):
+        learner.dedupe = False
+        out = learner.backward({k: mb[k] for k in learner.loss_keys})  # every row through the networks
+        for k in terms:
             assert torch.equal(out[k].reshape(()), ref[k].reshape(())), (step, k)
         assert all(torch.equal(p.grad, g) for p, g in zip(learner.params, ref_grads)), step
+        learner.dedupe = True
+        out = learner.backward({k: mb[k] for k in learner.loss_keys})  # what update() runs
+        repeats += learner._distinct([mb[k] for k in learner.obs_keys]) is not None
+        for k in terms:
+            torch.testing.assert_close(out[k].reshape(()), ref[k].reshape(()), rtol=1e-5, atol=1e-6)
+        for p, g in zip(learner.params, ref_grads):
+            torch.testing.assert_close(p.grad, g, rtol=1e-4, atol=1e-6)
         clipped.append(float(ref["clip_fraction"]))
         learner.optim.step()
     assert clipped[0] == 0.0 and max(clipped) > 0.0
+    assert repeats  # minibatches with repeated observations took the distinct rows' path
 
 
 def test_sampling_draws_what_multinomial_draws():

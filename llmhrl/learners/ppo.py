@@ -361,19 +361,27 @@ def distinct_rows(x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
 
     Rows are told apart by a hash (one ``unique`` over B numbers, not a sort of B rows), and the
     result is checked: on a collision it falls back to ``torch.unique(dim=0)``."""
+    first, which = distinct_row_index(x)
+    return x.reshape(x.shape[0], -1).long()[first], which
+
+
+def distinct_row_index(x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """``(first, which)``: one row index of each distinct row of ``x`` [B, ...] and each row's
+    group, so that ``x[first][which] == x`` (:func:`distinct_rows`' search)."""
     n = x.shape[0]
     if n <= 1:
-        return x, torch.zeros(n, dtype=torch.long, device=x.device)
+        return torch.zeros(n, dtype=torch.long, device=x.device), torch.zeros(n, dtype=torch.long, device=x.device)
     x = x.reshape(n, -1).long()
     weights = _hash_weights(x.shape[1], x.device)
     key = (x * weights).sum(1)  # wraps around in int64, which a hash may
     keys, which = torch.unique(key, return_inverse=True)
     first = torch.empty(len(keys), dtype=torch.long, device=x.device)
     first.scatter_(0, which, torch.arange(n, device=x.device))  # one row of each group
-    rows = x[first]
-    if not torch.equal(rows[which], x):  # a hash collision
-        rows, which = torch.unique(x, dim=0, return_inverse=True)
-    return rows, which
+    if not torch.equal(x[first][which], x):  # a hash collision
+        _, which = torch.unique(x, dim=0, return_inverse=True)
+        first = torch.empty(int(which.max()) + 1, dtype=torch.long, device=x.device)
+        first.scatter_(0, which, torch.arange(n, device=x.device))
+    return first, which
 
 
 _HASH_WEIGHTS: dict = {}
@@ -552,11 +560,16 @@ class PPOLearner:
         :meth:`loss_td`). ``ClipPPOLoss`` also clones and re-wraps the minibatch, builds a
         ``Categorical`` with its argument checks, and logs ratios and the explained variance on
         every call; per minibatch that was about 1 ms of 14."""
-        hidden = self.trunk(*(mb[k] for k in self.obs_keys))
+        obs = [mb[k] for k in self.obs_keys]
+        distinct = self._distinct(obs) if self.dedupe else None
+        if distinct is None:
+            hidden = self.trunk(*obs)
+            logits = self._logits(hidden, mb)
+        else:
+            hidden, logits = self._distinct_forward(obs, mb, *distinct)
         adv = mb["advantage"]
         adv = (adv - adv.mean()) / adv.std().clamp_min(_STD_EPS)
         prev = mb["action_log_prob"]
-        logits = self._logits(hidden, mb)
         logits = logits - logits.logsumexp(dim=-1, keepdim=True)  # Categorical(logits=...)
         action, log_pmf = torch.broadcast_tensors(mb["action"].long().unsqueeze(-1), logits)
         log_prob = log_pmf.gather(-1, action[..., :1]).squeeze(-1)  # Categorical.log_prob
@@ -574,11 +587,38 @@ class PPOLearner:
             raise FloatingPointError("the policy's entropy is not finite (NaN or inf in its logits)")
         loss_entropy = -self.loss.entropy_coeff * entropy
         value = self.value_head(hidden)
+        if distinct is not None:
+            value = value.index_select(0, distinct[1])
         loss_critic = self.loss.critic_coeff * nn.functional.mse_loss(mb["value_target"], value,
                                                                   reduction="none")
         return {"loss_objective": (-gain).mean(), "clip_fraction": clip_fraction,
                 "kl_approx": kl_approx.detach().mean(), "entropy": entropy.detach().mean(),
                 "loss_entropy": loss_entropy.mean(), "loss_critic": loss_critic.mean()}
+
+    # A minibatch repeats observations: a skill that fails at once leaves the observation as it
+    # was, and an early policy picks many (KeyCorridor v1: about 50 distinct of 256 then). The
+    # networks then run on the distinct observations only (:meth:`_distinct_forward`).
+    dedupe = True
+
+    @staticmethod
+    def _distinct(obs: list[torch.Tensor]):
+        """``(first, which)`` of the minibatch's distinct observations (all keys together), or
+        None where every observation is distinct."""
+        n = obs[0].shape[0]
+        first, which = distinct_row_index(torch.cat([o.reshape(n, -1).long() for o in obs], 1))
+        return None if len(first) == n else (first, which)
+
+    def _distinct_forward(self, obs, mb, first, which):
+        """The trunk and the policy head on the distinct observations, each row's logits then
+        picked and its own prior bias added: ``head(s)[which] + prior_bias``, the values of
+        ``head(s) + prior_bias`` row by row (the head's output plus 0 is itself), and in the
+        backward each distinct observation gets the sum of its rows' gradients. Returns the
+        distinct rows' ``hidden`` [U, H] (for the value head) and every row's logits [B, A]."""
+        hidden = self.trunk(*(o.index_select(0, first) for o in obs))
+        text = mb.get(self.text_key, None)  # the plain head reads none
+        text = None if text is None else text.index_select(0, first)
+        head = self.net(hidden, text, hidden.new_zeros(()))
+        return hidden, head.index_select(0, which) + mb["prior_bias"]
 
     def backward(self, mb, terms=None) -> dict:
         """One minibatch's loss, its gradients and their clipping, before the optimizer's step;
