@@ -557,9 +557,11 @@ class PPOLearner:
         entropy, l2 critic, mean reduction) for a flat minibatch, a dict or TensorDict of
         tensors: its operations in its order, on the tensors directly, so the same values and,
         the autograd graph being the same, the same gradients bit for bit (tested against
-        :meth:`loss_td`). ``ClipPPOLoss`` also clones and re-wraps the minibatch, builds a
-        ``Categorical`` with its argument checks, and logs ratios and the explained variance on
-        every call; per minibatch that was about 1 ms of 14."""
+        :meth:`loss_td`, with ``dedupe`` off). ``ClipPPOLoss`` also clones and re-wraps the
+        minibatch, builds a ``Categorical`` with its argument checks, and logs ratios and the
+        explained variance on every call; per minibatch that was about 1 ms of 14. With
+        ``dedupe`` (the default) the networks run once per distinct observation of the
+        minibatch: the same terms and gradients up to float summation order."""
         obs = [mb[k] for k in self.obs_keys]
         distinct = self._distinct(obs) if self.dedupe else None
         if distinct is None:
