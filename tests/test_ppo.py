@@ -177,7 +177,8 @@ def test_trunk_multiplies_only_the_inputs_that_differ_between_rows():
     params = list(trunk.parameters())
     got = trunk(*obs)
     expected = trunk.net(full)
-    assert got.grad_fn is not None and not torch.equal(got, expected)  # the split layer ran
+    layer = got.grad_fn.next_functions[0][0]  # tanh's input: the split layer ran
+    assert type(layer).__name__ == "_SplitLinearBackward"
     torch.testing.assert_close(got, expected, rtol=0, atol=1e-6)
     g_got = torch.autograd.grad((got * w).sum(), params)
     g_exp = torch.autograd.grad((trunk.net(trunk.encoder(*obs)) * w).sum(), params)
