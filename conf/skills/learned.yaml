@@ -53,6 +53,8 @@ pretrain:
     death_penalty: 1.0   # reward on dying (without it, collect stone and make stone pickaxe walked into lava)
     zombies: 0.5      # chance that a start gets one or two zombies nearby (what long high-level episodes meet)
     damage_penalty: 0.1  # reward per health point lost
+    night: 0.5        # chance that a start's world clock is a random time of day, the dark's zombies
+                      # spawned (a learning high level's episodes run into the night)
     init_from: {default: collect_wood, make_stone_pickaxe: make_wood_pickaxe}   # both walk to a table
     shaping: 0.02     # per step of distance to the nearest target material (tree, stone, table)
     eval_episodes: 200

@@ -158,6 +158,10 @@ def learned_crafter_skills(directory: Path | str | None = None, budget: int = 12
     return SkillLibrary(skills, noop_action=planner.noop_action)
 
 
+DAY = 300  # crafter's day: daylight is 1 - |cos(pi (step / 300 + 0.3))|**3, darkest at step 210
+NIGHT_BALANCE = 10  # the world's balance rounds after a start's clock is set (crafter: one per 10 steps)
+
+
 class CrafterSubtaskEnv(SubtaskEpisodes):
     """Episodes of one Crafter skill, started where the task's oracle would call it.
 
@@ -170,7 +174,12 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
     zombies are put on the grass nearby, and each health point lost costs ``damage_penalty``:
     without them the skills met zombies so rarely in pretraining that, under a high level,
     they kept walking into walls while zombies killed them (34 deaths in 60 episodes of a
-    30%-oracle high level, against 2 with the planner skills). Reaching that point costs a world and
+    30%-oracle high level, against 2 with the planner skills). With probability ``night`` the
+    world's clock starts at a random time of Crafter's 300-step day, and the world's own balance
+    (more zombies in the dark) runs ``NIGHT_BALANCE`` rounds before the prefix: a learning high
+    level's episodes run 150 steps and more, into the night, and that is where the skills died
+    (under a 30%-oracle high level, 47 deaths in 200 episodes, at step 198 in the median, 35
+    of them zombies). Reaching that point costs a world and
     several planner skills, so each one starts ``reuse`` episodes (a copy each time, with
     its own random moves): the short skills (place table: one step) would otherwise spend
     nearly all their time generating worlds. Reward: 1 when the achievement counter goes
@@ -183,8 +192,9 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
     def __init__(self, stype: CrafterSkillType, make_env: Callable, planner: SkillLibrary, budget: int = 120,
                  shaping: float = 0.02, step_cost: float = 0.0, task: str = "make_stone_pickaxe",
                  reuse: int = 4, death_penalty: float = 1.0, explore: float = 0.0, zombies: float = 0.0,
-                 damage_penalty: float = 0.0):
+                 damage_penalty: float = 0.0, night: float = 0.0):
         self.stype, self.planner, self.budget, self.reuse = stype, planner, budget, reuse
+        self.night = night
         self.explore, self.zombies, self.damage_penalty = explore, zombies, damage_penalty
         self._health = 0
         self._near: tuple[int, int] | None = None  # the current state's nearest target offset
@@ -243,11 +253,24 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
         for i in self.rng.permutation(len(cells))[:n]:
             world.add(crafter_objects.Zombie(world, cells[i], self.env.player))
 
+    def _set_clock(self, step: int) -> None:
+        """The world's clock at ``step`` (its daylight follows), then crafter's own balance of
+        every chunk ``NIGHT_BALANCE`` times, as that many rounds of 10 steps would have run it:
+        in the dark, zombies spawn on the grass at least 6 cells away."""
+        game = self.task_env.unwrapped.game
+        game._step = step
+        game._update_time()
+        for _ in range(NIGHT_BALANCE):
+            for chunk, objs in game.world.chunks.items():
+                game._balance_chunk(chunk, objs)
+
     def _play_to_skill(self) -> bool:
         """A fresh world played along the oracle's plan up to a call of this skill."""
         self._snapshot = None
         env = self.env
         self.task_env.reset(seed=int(self.rng.integers(2**31 - 1)))
+        if self.night > 0 and self.rng.random() < self.night:
+            self._set_clock(int(self.rng.integers(DAY)))
         want = self.stype.description
         skip = int(self.rng.integers(0, 3)) if want == "collect wood" else 0
         others = [d for d in self.planner.descriptions if d != want]
