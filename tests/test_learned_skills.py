@@ -447,6 +447,32 @@ def test_crafter_starts_with_zombies_and_the_damage_penalty():
     assert reward <= -1.0 + 1e-6  # 2 x 0.5, plus whatever the zombie did in that step
 
 
+def test_crafter_night_starts_set_the_clock_and_spawn_the_dark_zombies():
+    """skills.pretrain.crafter.night=1 starts every sub-task episode at a random time of
+    Crafter's day (its daylight follows the clock), and in the dark the world's own balance has
+    spawned zombies; night=0 keeps the oracle-plan starts in the morning, with none spawned."""
+    from crafter import objects as crafter_objects
+
+    from llmhrl.runner.pretrain import sub_env
+
+    def starts(night):
+        sub = sub_env(make_cfg(*CRAFTER_TINY, "skills.pretrain.crafter.zombies=0.0",
+                               f"skills.pretrain.crafter.night={night}"), "collect_stone")
+        out = []
+        for i in range(12):
+            sub.reset(seed=i)
+            env = sub.env
+            zombies = sum(isinstance(o, crafter_objects.Zombie) for o in env.world.objects)
+            out.append((env.game.steps, env.world.daylight, zombies))
+        return np.array(out, dtype=float)
+
+    day, night = starts(0.0), starts(1.0)
+    assert day[:, 0].max() < 120 and day[:, 1].min() > 0.8  # the oracle's prefix: morning
+    assert night[:, 0].max() - night[:, 0].min() > 100  # clocks spread over the day
+    dark = night[:, 1] < 0.5
+    assert dark.sum() >= 2
+    assert night[dark, 2].mean() > day[:, 2].mean() + 1  # the dark's spawned zombies
+
 # -- escaping a memoryless policy's cycles --------------------------------------------------
 def test_loop_escape_heats_only_returns():
     esc = LoopEscape(1)
