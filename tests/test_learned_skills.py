@@ -473,6 +473,37 @@ def test_crafter_night_starts_set_the_clock_and_spawn_the_dark_zombies():
     assert dark.sum() >= 2
     assert night[dark, 2].mean() > day[:, 2].mean() + 1  # the dark's spawned zombies
 
+def test_crafter_defeat_reward_pays_each_zombie_defeated():
+    """skills.pretrain.crafter.defeat_reward is paid on the step a zombie is defeated, once."""
+    from crafter import objects as crafter_objects
+
+    from llmhrl.runner.pretrain import sub_env
+    from llmhrl.skills.crafter import ACTIONS
+
+    def hit(reward):
+        sub = sub_env(make_cfg(*CRAFTER_TINY, "skills.pretrain.crafter.zombies=0.0", "skills.pretrain.shaping=0.0",
+                               "skills.pretrain.crafter.shaping=0.0", "skills.pretrain.crafter.damage_penalty=0.0",
+                               f"skills.pretrain.crafter.defeat_reward={reward}"), "collect_stone")
+        sub.reset(seed=3)
+        env = sub.env
+        world, player = env.world, env.player
+        fx, fy = int(player.pos[0] + player.facing[0]), int(player.pos[1] + player.facing[1])
+        if world[(fx, fy)][1] is not None:
+            world.remove(world[(fx, fy)][1])
+        world[(fx, fy)] = "grass"
+        zombie = crafter_objects.Zombie(world, (fx, fy), player)
+        zombie.health = 1  # one hit defeats it
+        world.add(zombie)
+        do = sub.stype.actions.index(ACTIONS["do"])
+        _, first, *_ = sub.step(do)
+        _, second, *_ = sub.step(do)
+        return first, second, env.achievements["defeat_zombie"]
+
+    (paid, after, n), (plain, _, _) = hit(0.5), hit(0.0)
+    assert n == 1
+    assert abs(paid - plain - 0.5) < 1e-9 and after < 0.5
+
+
 # -- escaping a memoryless policy's cycles --------------------------------------------------
 def test_loop_escape_heats_only_returns():
     esc = LoopEscape(1)

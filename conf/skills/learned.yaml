@@ -55,6 +55,8 @@ pretrain:
     damage_penalty: 0.1  # reward per health point lost
     night: 0.5        # chance that a start's world clock is a random time of day, the dark's zombies
                       # spawned (a learning high level's episodes run into the night)
+    defeat_reward: 0.25  # reward per zombie defeated (one that follows the player hits it through the
+                      # next skills, which the skill's own damage penalty does not see)
     init_from: {default: collect_wood, make_stone_pickaxe: make_wood_pickaxe}   # both walk to a table
     shaping: 0.02     # per step of distance to the nearest target material (tree, stone, table)
     eval_episodes: 200

@@ -89,7 +89,8 @@ def sub_env(cfg: DictConfig, name: str):
                                  shaping=float(p.shaping), step_cost=float(p.step_cost), reuse=int(p.reuse),
                                  death_penalty=float(p.death_penalty), explore=float(p.explore),
                                  zombies=float(p.zombies), damage_penalty=float(p.damage_penalty),
-                                 night=float(p.get("night", 0.0)))
+                                 night=float(p.get("night", 0.0)),
+                                 defeat_reward=float(p.get("defeat_reward", 0.0)))
     from llmhrl.skills.minigrid import minigrid_skills
 
     return SubtaskEnv(SKILL_TYPES[name], make_task, minigrid_skills(budget=int(cfg.env.skill_budget)),

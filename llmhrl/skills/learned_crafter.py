@@ -179,11 +179,13 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
     (more zombies in the dark) runs ``NIGHT_BALANCE`` rounds before the prefix: a learning high
     level's episodes run 150 steps and more, into the night, and that is where the skills died
     (under a 30%-oracle high level, 47 deaths in 200 episodes, at step 198 in the median, 35
-    of them zombies). Reaching that point costs a world and
+    of them zombies). Each zombie the skill defeats earns ``defeat_reward``: a zombie that
+    follows the player keeps hitting it through the high level's next skills, which a skill's
+    own damage penalty does not see. Reaching that point costs a world and
     several planner skills, so each one starts ``reuse`` episodes (a copy each time, with
     its own random moves): the short skills (place table: one step) would otherwise spend
     nearly all their time generating worlds. Reward: 1 when the achievement counter goes
-    up, minus ``death_penalty`` on dying (stone lies by lava, and a skill that walks into it ends
+    up, plus ``defeat_reward`` per zombie defeated, minus ``death_penalty`` on dying (stone lies by lava, and a skill that walks into it ends
     the whole task), plus potential-based shaping on the distance to the nearest target
     material (a training signal only). An episode ends on success, death or after ``budget``
     steps.
@@ -192,9 +194,10 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
     def __init__(self, stype: CrafterSkillType, make_env: Callable, planner: SkillLibrary, budget: int = 120,
                  shaping: float = 0.02, step_cost: float = 0.0, task: str = "make_stone_pickaxe",
                  reuse: int = 4, death_penalty: float = 1.0, explore: float = 0.0, zombies: float = 0.0,
-                 damage_penalty: float = 0.0, night: float = 0.0):
+                 damage_penalty: float = 0.0, night: float = 0.0, defeat_reward: float = 0.0):
         self.stype, self.planner, self.budget, self.reuse = stype, planner, budget, reuse
-        self.night = night
+        self.night, self.defeat_reward = night, defeat_reward
+        self._defeats = 0
         self.explore, self.zombies, self.damage_penalty = explore, zombies, damage_penalty
         self._health = 0
         self._near: tuple[int, int] | None = None  # the current state's nearest target offset
@@ -241,6 +244,7 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
         spec = self._spec
         spec.begin(env)
         self._health = env.player.health
+        self._defeats = env.achievements["defeat_zombie"]
         self._near = self.stype.nearest(env)  # the start's compass and shaping potential
         return not spec.missing(env) and not spec.done(env) and env.player.health > 0
 
@@ -300,8 +304,9 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
         success = self._spec.done(env)
         dead = env.player.health <= 0
         lost, self._health = max(0, self._health - env.player.health), env.player.health
+        defeats, self._defeats = env.achievements["defeat_zombie"] - self._defeats, env.achievements["defeat_zombie"]
         reward = (self._reward(success, success or dead) - (self.death_penalty if dead else 0.0)
-                  - self.damage_penalty * lost)
+                  - self.damage_penalty * lost + self.defeat_reward * defeats)
         terminated = success or dead
         truncated = not terminated and self.decisions >= self.budget
         return crafter_obs(env, self.stype, self._near), reward, terminated, truncated, {"duration": 1, "success": success}
