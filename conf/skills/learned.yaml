@@ -7,6 +7,8 @@ weights: null        # directory of <type>.npz/.json; null: the weights shipped 
 sample: true         # sample primitive actions from the policy (argmax can loop forever)
 escape: 1            # from this many returns to a pose (Crafter: an observation) within one call on,
                      # sample at temperature 1 + returns there (a memoryless policy's cycles); null: off
+fight: true          # Crafter: while a zombie is next to the player, a rule faces it and hits it instead of
+                     # the policy (llmhrl/skills/learned_crafter.py, fight_zombie; docs/skills.md)
 
 # llmhrl skills pretrain env=minigrid [skills.pretrain.types=[goto]] [skills.pretrain.out=DIR]
 pretrain:
@@ -53,9 +55,9 @@ pretrain:
     death_penalty: 1.0   # reward on dying (without it, collect stone and make stone pickaxe walked into lava)
     zombies: 0.5      # chance that a start gets one or two zombies nearby (what long high-level episodes meet)
     damage_penalty: 0.1  # reward per health point lost
-    night: 0.5        # chance that a start's world clock is a random time of day, the dark's zombies
+    night: 0.0        # chance that a start's world clock is a random time of day, the dark's zombies
                       # spawned (a learning high level's episodes run into the night)
-    defeat_reward: 0.25  # reward per zombie defeated (one that follows the player hits it through the
+    defeat_reward: 0.0   # reward per zombie defeated (one that follows the player hits it through the
                       # next skills, which the skill's own damage penalty does not see)
     init_from: {default: collect_wood, make_stone_pickaxe: make_wood_pickaxe}   # both walk to a table
     shaping: 0.02     # per step of distance to the nearest target material (tree, stone, table)

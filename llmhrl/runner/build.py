@@ -35,10 +35,11 @@ def skill_library(cfg: DictConfig):
         from llmhrl.skills.learned import learned_minigrid_skills
         from llmhrl.skills.learned_crafter import learned_crafter_skills
 
+        kw = {"fight": bool(cfg.skills.get("fight", True))} if cfg.env.name == "crafter" else {}
         make = learned_minigrid_skills if cfg.env.name == "minigrid" else learned_crafter_skills
         try:
             return make(cfg.skills.weights, budget=cfg.env.skill_budget, sample=cfg.skills.sample,
-                        seed=int(cfg.seed), escape=cfg.skills.get("escape", 1))
+                        seed=int(cfg.seed), escape=cfg.skills.get("escape", 1), **kw)
         except FileNotFoundError as e:
             raise ConfigError(str(e)) from None
     if kind != "planner":

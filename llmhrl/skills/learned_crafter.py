@@ -24,7 +24,7 @@ import numpy as np
 from crafter import objects as crafter_objects
 
 from llmhrl.skills.base import Skill, SkillLibrary, SkillStatus, run_skill
-from llmhrl.skills.crafter import ACTIONS, CrafterSkill, _grid, crafter_skills
+from llmhrl.skills.crafter import ACTIONS, MOVES, CrafterSkill, _grid, crafter_skills
 from llmhrl.skills.learned import FrozenPolicy, LoopEscape, SubtaskEpisodes, load_policies
 
 MOVE_ACTIONS = (ACTIONS["move_left"], ACTIONS["move_right"], ACTIONS["move_up"], ACTIONS["move_down"])
@@ -118,13 +118,33 @@ def crafter_obs_spec(env) -> dict:
             "target": ((2,), NO_TARGET + 1)}
 
 
+def fight_zombie(env) -> int | None:
+    """The fight rule: with a zombie on a cell next to the player, ``do`` if the player faces
+    it, else the move towards it (the zombie blocks the cell, so the move only turns the
+    player); None with no zombie next to it. A rule, not learned: pretraining with zombies near
+    the starts, night starts and a reward per zombie defeated left the skills walking on while
+    a zombie hit them (2 zombies defeated in 300 episodes of a 30%-oracle high level)."""
+    px, py = int(env.player.pos[0]), int(env.player.pos[1])
+    world = env.world
+    w, h = world.area
+    facing = (int(env.player.facing[0]), int(env.player.facing[1]))
+    for d in (facing, *(d for d in MOVES if d != facing)):  # the faced zombie first
+        x, y = px + d[0], py + d[1]
+        if 0 <= x < w and 0 <= y < h and isinstance(world[(x, y)][1], crafter_objects.Zombie):
+            return ACTIONS["do"] if d == facing else MOVES[d]
+    return None
+
+
 class LearnedCrafterSkill(Skill):
-    """A frozen policy behind a planner skill's precondition and completion test."""
+    """A frozen policy behind a planner skill's precondition and completion test; with
+    ``fight``, :func:`fight_zombie`'s rule acts instead of the policy while a zombie is next to
+    the player."""
 
     def __init__(self, stype: CrafterSkillType, spec: CrafterSkill, policy: FrozenPolicy,
-                 sample: bool = True, seed: int = 0, escape: int | None = 1):
+                 sample: bool = True, seed: int = 0, escape: int | None = 1, fight: bool = False):
         super().__init__(spec.description, spec.budget)
         self.stype, self.spec, self.policy, self.sample = stype, spec, policy, sample
+        self.fight = bool(fight)
         self.rng = np.random.default_rng(seed)
         self.escape = LoopEscape(escape)
         self._reachable = False
@@ -139,6 +159,10 @@ class LearnedCrafterSkill(Skill):
             return SkillStatus.SUCCESS
         if self.spec.missing(env) or not self._reachable:
             return SkillStatus.FAILURE
+        if self.fight:
+            act = fight_zombie(env)
+            if act is not None:
+                return act
         obs = crafter_obs(env, self.stype)
         # the world moves on its own, so a return is to the same observation, not only the same pose
         key = (obs["map"].tobytes(), obs["inventory"].tobytes())
@@ -146,14 +170,14 @@ class LearnedCrafterSkill(Skill):
 
 
 def learned_crafter_skills(directory: Path | str | None = None, budget: int = 120, sample: bool = True,
-                           seed: int = 0, escape: int | None = 1) -> SkillLibrary:
+                           seed: int = 0, escape: int | None = 1, fight: bool = True) -> SkillLibrary:
     """The Crafter library of :func:`~llmhrl.skills.crafter.crafter_skills`, same order and
-    descriptions, with the pickaxe chain's skills learned."""
+    descriptions, with the pickaxe chain's skills learned (``fight``: with the fight rule)."""
     pol = load_policies(directory, env="crafter")
     planner = crafter_skills(budget)
     by_desc = {t.description: t for t in CRAFTER_SKILL_TYPES.values()}
     skills = [LearnedCrafterSkill(by_desc[s.description], s, pol[by_desc[s.description].name], sample, seed,
-                                  escape)
+                                  escape, fight)
               if s.description in by_desc else s for s in planner.skills]
     return SkillLibrary(skills, noop_action=planner.noop_action)
 
