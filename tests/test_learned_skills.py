@@ -308,6 +308,44 @@ def test_crafter_compass_points_at_the_nearest_target():
     assert target_offset(env, stone)[0] == 0
 
 
+def test_crafter_fight_rule_hits_a_zombie_next_to_the_player():
+    """With skills.fight (the default), a learned chain skill turns to a zombie next to the
+    player and hits it, the faced one first; without one, or with fight=false, its policy acts."""
+    from crafter import objects as crafter_objects
+
+    from llmhrl.skills.crafter import ACTIONS, MOVES
+    from llmhrl.skills.learned_crafter import fight_zombie, learned_crafter_skills
+
+    env = make_task("make_stone_pickaxe").unwrapped
+    env.reset(seed=0)
+    world, player = env.world, env.player
+    px, py = int(player.pos[0]), int(player.pos[1])
+    assert fight_zombie(env) is None
+    for d in ((1, 0), (0, 1)):  # clear two neighbouring cells
+        cell = (px + d[0], py + d[1])
+        if world[cell][1] is not None:
+            world.remove(world[cell][1])
+        world[cell] = "grass"
+    player.facing = (0, -1)
+    side = crafter_objects.Zombie(world, (px + 1, py), player)
+    world.add(side)
+    assert fight_zombie(env) == MOVES[(1, 0)]  # not faced: the move that turns towards it
+    ahead = crafter_objects.Zombie(world, (px, py + 1), player)
+    world.add(ahead)
+    player.facing = (0, 1)
+    assert fight_zombie(env) == ACTIONS["do"]  # the faced zombie first
+    skill = learned_crafter_skills(fight=True)
+    off = learned_crafter_skills(fight=False)
+    i = skill.index["collect wood"]
+    a, b = skill[i], off[i]
+    a.begin(env), b.begin(env)
+    assert a.act(env) == ACTIONS["do"]
+    policy_actions = {b.act(env) for _ in range(30)}  # the policy's own, sampled
+    assert policy_actions != {ACTIONS["do"]}
+    assert build.skill_library(make_cfg("env=crafter", "skills=learned"))[i].fight
+    assert not build.skill_library(make_cfg("env=crafter", "skills=learned", "skills.fight=false"))[i].fight
+
+
 def test_crafter_shipped_weights_measured():
     policies = load_policies(env="crafter")
     for name, pol in policies.items():
