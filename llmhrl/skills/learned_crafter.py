@@ -209,8 +209,8 @@ class CrafterSubtaskEnv(SubtaskEpisodes):
     several planner skills, so each one starts ``reuse`` episodes (a copy each time, with
     its own random moves): the short skills (place table: one step) would otherwise spend
     nearly all their time generating worlds. Reward: 1 when the achievement counter goes
-    up, plus ``defeat_reward`` per zombie defeated, minus ``death_penalty`` on dying (stone lies by lava, and a skill that walks into it ends
-    the whole task), plus potential-based shaping on the distance to the nearest target
+    up, plus ``defeat_reward`` per zombie defeated, minus ``death_penalty`` on dying (stone lies
+    by lava, and a skill that walks into it ends the whole task), plus potential-based shaping on the distance to the nearest target
     material (a training signal only). An episode ends on success, death or after ``budget``
     steps.
     """
