@@ -143,7 +143,12 @@ def test_interrupted_run_resumes_to_the_same_result(tiny_cfg, tmp_path, monkeypa
     assert -1 not in at and at == sorted(at), log
     assert "prior simulated(error_rate=0.1) (not a language model)" in log
     assert "unlock_reach/llmxhrl/simulated0.1/s0: started afresh" in log  # named as its sweep directory
-    assert log.count("steps (") >= 2  # progress lines, though train.progress is off here
+    # progress lines, though train.progress is off here: each start ends on one, the stopped start
+    # too, at the step it reached (whatever the wall clock let through before it)
+    lines = [ln for ln in log.splitlines() if "steps (" in ln]
+    assert len(lines) >= 2 and lines[-1].split(": ")[-1].startswith("3000/3000 steps (100%)"), log
+    stop = log.index("stopped by KeyboardInterrupt")
+    assert any(log.index(ln) < stop for ln in lines), log  # the stopped start's last line
     done = summarize(tmp_path / "cut")
     assert done["finished"] and done["budget"] == 3000 and done["task"] == cfg.task.name
     assert _metrics(tmp_path / "full") == _metrics(tmp_path / "cut")

@@ -158,7 +158,6 @@ def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
         _loop(cfg, collector, learner, provider, prior_fn, gen, budget, logger, bar, metrics_path,
               ckpt_path, [iteration, hl_steps, episodes], t_start)
     except PriorUnavailable as e:
-        bar.close()
         last = torch.load(ckpt_path, weights_only=False, map_location="cpu")["iteration"] if ckpt_path.exists() else None
         where = (f"its last checkpoint (iteration {last}) is intact in {ckpt_path}" if last
                  else "no checkpoint had been written yet")
@@ -166,8 +165,8 @@ def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
                                f"cause and rerun the same command to resume (prior.on_failure=skip "
                                f"trains on without the prior instead).") from None
     finally:
+        bar.close()  # its last line says how far the run got, however it stopped
         _close(collector)
-    bar.close()
 
     result = evaluate(build.eval_envs(cfg), learner, cfg.eval.episodes, cfg.eval.greedy, cfg.seed)
     write_eval(out, cfg, result, provider, collector.env_steps, t_start)
