@@ -332,13 +332,17 @@ def test_crowded_cores_are_named_before_a_run_of_several_threads():
 
     import os
 
-    idle = build.busy_cores(0.3)
+    # the other test worker's load comes and goes between its tests: the quietest of a few
+    # readings without the spin against the busiest of a few with it (one pair of readings failed
+    # when that worker went idle between them: 1.15 cores with the spin against 1.00 without)
+    idle = min(build.busy_cores(0.2) for _ in range(3))
     if idle + 1.0 > (os.cpu_count() or 1):  # no whole core free: the spin would share one and not show
         pytest.skip(f"the machine is busy ({idle:.1f} of {os.cpu_count()} cores): no free core to measure a spin on")
     spin = subprocess.Popen([sys.executable, "-c", "while True: pass"])
     try:
         time.sleep(0.3)
-        assert build.busy_cores(0.5) > idle + 0.5
+        busy = max(build.busy_cores(0.3) for _ in range(3))
+        assert busy > idle + 0.5, (busy, idle)
     finally:
         spin.kill()
 
