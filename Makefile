@@ -50,9 +50,12 @@ docs:
 # (the full-budget ones: a FAST=1 sweep's tiny runs are a first look, not results)
 RESULT_SWEEPS = $(filter-out %_fast,$(wildcard $(ROOT)multirun/fig_* $(ROOT)multirun/prior_quality $(ROOT)multirun/learned_skills $(ROOT)multirun/learned_crafter))
 docs-results:
-	@test -n "$(strip $(RESULT_SWEEPS))" || \
+	@test -n "$(strip $(RESULT_SWEEPS))" -o -d $(ROOT)multirun/discount || \
 	  { echo "docs-results: no full-budget sweep under $(ROOT)multirun/ (make reproduce-figures runs them)"; exit 1; }
-	@for d in $(RESULT_SWEEPS); do $(BIN)/llmhrl results $$d --out $(ROOT)docs/results || exit 1; done
+	@# paths relative to the checkout: each page records the command that wrote it
+	@cd $(ROOT) && for d in $(patsubst $(ROOT)%,%,$(RESULT_SWEEPS)); do $(BIN)/llmhrl results $$d --out docs/results || exit 1; done
+	@# the discount sweep (experiment=discount) compares learner.discount's values instead
+	@cd $(ROOT) && if [ -d multirun/discount ]; then $(BIN)/llmhrl results multirun/discount --by learner.discount --out docs/results || exit 1; fi
 
 # the shipped model's answers in the shared cache (from the figure sweeps) -> llmhrl/priors/shipped/smollm/,
 # as one more shard holding the answers that none of the shipped ones has (the repository grows by

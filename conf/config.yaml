@@ -10,6 +10,11 @@ defaults:
   # settings of one task on one skill library, merged when both are chosen (Hydra's specialized
   # config): conf/_task_skills/<task>_<skills>.yaml, e.g. make_stone_pickaxe_learned
   - optional _task_skills: ${task}_${skills}
+  # settings of one prior on one env, merged the same way: conf/_env_prior/<env>_<prior>.yaml (the
+  # answer map chosen per env for prior=smollm, docs/priors.md)
+  - optional _env_prior: ${env}_${prior}
+  # and of one learner on one env: conf/_env_learner/<env>_<learner>.yaml (Crafter's discount)
+  - optional _env_learner: ${env}_${learner}
   - logger: jsonl
   - _self_
   - experiment: null   # presets in conf/experiment/: llmhrl train -m experiment=fig_minigrid
@@ -45,7 +50,7 @@ hydra:
   sweep:
     dir: multirun/${now:%Y-%m-%d_%H-%M-%S}
     # a method that builds no prior is named "none", the simulated prior with its error rate
-    subdir: ${hydra.job.num}_${task.name}_${method.name}_${prior_tag:${prior.name},${oc.select:prior.error_rate,null},${method.use_prior}}_seed${seed}
+    subdir: ${hydra.job.num}_${task.name}_${method.name}_${prior_tag:${prior.name},${oc.select:prior.error_rate,null},${method.use_prior},${oc.select:prior.answers,soft}}_seed${seed}
   job:
     chdir: false
     name: train          # the job log is <run dir>/train.log

@@ -1,6 +1,7 @@
 """Benchmark (not a test): whole-run training throughput of this checkout against a base commit.
 
-    python experiments/bench_throughput.py --base 1881273 [--steps 1200000] [--reps 1] [--side-by-side] [OVERRIDE ...]
+    python experiments/bench_throughput.py --base 1881273 [--steps 1200000] [--reps 1] [--side-by-side]
+        [--new-override KEY=VALUE ...] [OVERRIDE ...]
 
 The base commit is checked out as a git worktree (in a temporary directory) and imported through
 PYTHONPATH with the same interpreter and packages, so the two differ only in llmhrl's code. Each
@@ -14,7 +15,9 @@ primitive steps holds), evaluation success; and the ratios new / base. ``--side-
 time instead, one torch thread each, as a two-job sweep runs on a 2-core machine (the
 machine's speed that hour is then the same for both). The prior's answers come
 from the shared disk cache on both sides after the first run, so run once to warm it
-(``--warm``) before timing.
+(``--warm``) before timing. ``--new-override`` adds a setting to this checkout's side only (one
+the base code does not have): ``--new-override learner.discount=decision`` times the per-decision
+discount against the base's SMDP discount in the same run.
 """
 
 from __future__ import annotations
@@ -75,6 +78,8 @@ def main() -> None:
     ap.add_argument("--side-by-side", action="store_true",
                     help="run the two sides at the same time, one torch thread each (as a two-job "
                          "sweep runs its jobs on two cores), instead of one after the other")
+    ap.add_argument("--new-override", action="append", default=[], metavar="KEY=VALUE",
+                    help="a setting of this checkout's side only (repeatable)")
     ap.add_argument("overrides", nargs="*", default=["task=key_corridor_v1", "method=llmxhrl", "seed=0"])
     a = ap.parse_args()
     if a.side_by_side:
@@ -85,13 +90,14 @@ def main() -> None:
                        check=True, capture_output=True)
         try:
             sides = {"base": base_dir, "new": ROOT}
+            side_overrides = {"base": a.overrides, "new": [*a.overrides, *a.new_override]}
             if a.warm:
                 run(ROOT, Path(tmp) / "warm", a.steps, a.overrides)
             results: dict[str, list[dict]] = {"base": [], "new": []}
             for rep in range(a.reps):
                 if a.side_by_side:
                     t0 = time.perf_counter()
-                    procs = {name: start(code, Path(tmp) / f"{name}{rep}", a.steps, a.overrides)
+                    procs = {name: start(code, Path(tmp) / f"{name}{rep}", a.steps, side_overrides[name])
                              for name, code in sides.items()}
                     # each side's wall time ends when its own process does
                     with ThreadPoolExecutor(len(procs)) as pool:
@@ -99,14 +105,14 @@ def main() -> None:
                                    for name, p in procs.items()}
                         done = {name: f.result() for name, f in futures.items()}
                 else:
-                    done = {name: run(code, Path(tmp) / f"{name}{rep}", a.steps, a.overrides)
+                    done = {name: run(code, Path(tmp) / f"{name}{rep}", a.steps, side_overrides[name])
                             for name, code in sides.items()}
                 for name, r in done.items():
                     results[name].append(r)
                     print(json.dumps({"side": name, "rep": rep, **r}), flush=True)
             mean = lambda side, k: sum(r[k] for r in results[side]) / len(results[side])  # noqa: E731
             print(json.dumps({
-                "base": a.base, "overrides": a.overrides, "steps": a.steps or "task default",
+                "base": a.base, "overrides": a.overrides, "new_overrides": a.new_override, "steps": a.steps or "task default",
                 "side_by_side": a.side_by_side,
                 "ratio_whole_run_steps_per_s": round(mean("new", "whole_run_steps_per_s")
                                                      / mean("base", "whole_run_steps_per_s"), 2),

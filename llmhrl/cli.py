@@ -356,15 +356,18 @@ def prior_import(
 def prior_inspect(
     overrides: list[str] = _OVERRIDES,
     episodes: int = typer.Option(20, help="oracle episodes to score"),
+    seed: int = typer.Option(500_000, help="the first episode's layout seed (episode k: seed + k); "
+                                           "keep it apart from training and evaluation seeds"),
     show: bool = typer.Option(True, help="print the prior table of the first episode"),
 ) -> None:
-    """The prior's answers along oracle trajectories: top-1 accuracy of its choice, and the
-    precision and recall of its "Yes" against the right next skill."""
+    """The prior's answers along oracle trajectories: the log-probability its p_CS adds to the
+    right next skill over uniform (nats), recall@1/3/5, top-1 accuracy of its choice, and the
+    precision, recall and size of its "Yes" set against the right next skill."""
     from llmhrl.runner import prior_tools
 
     _at_least_one("--episodes", episodes)
     cfg, _ = _cfg(overrides)
-    result = prior_tools.inspect(cfg, episodes)
+    result = prior_tools.inspect(cfg, episodes, seed=seed)
     table = result.pop("table")
     if show:
         typer.echo("| so far | right next skill | F(right) | answered Yes |")
@@ -393,10 +396,14 @@ def _accuracy_fn(out: Path, episodes: int):
         overrides = [f"env={cfgs[0].get('env', {}).get('name', 'minigrid')}", f"task={task}", f"prior={prior['name']}"] + [
             f"prior.{k}={v}" for k, v in prior.items()
             if k != "name" and not isinstance(v, (dict, list)) and v is not None]
-        tag = "_".join(str(x) for x in (prior["name"], prior.get("model"), prior.get("error_rate")) if x is not None)
+        answers = prior.get("answers") if prior.get("answers") not in (None, "soft") else None
+        tag = "_".join(str(x).replace(":", "") for x in (prior["name"], prior.get("model"), prior.get("error_rate"),
+                                                         answers) if x is not None)
         cache = out / f"prior_accuracy_{tag}_{task}.json"
         if cache.exists():
-            return json.loads(cache.read_text())
+            known = json.loads(cache.read_text())
+            if "information_gain_nats" in known:  # measured before the measure: measure again
+                return known
         result = inspect(compose_cfg(overrides), episodes)
         result.pop("table")
         out.mkdir(parents=True, exist_ok=True)
@@ -440,6 +447,9 @@ def results(
     page: str = typer.Option(None, help="one page of this name over all the directories' runs "
                                         "(default: a page per directory)"),
     task: list[str] = typer.Option(None, help="only this task's runs (repeatable)"),
+    by: str = typer.Option(None, help="a config setting the sweep varies (learner.discount): a page "
+                                      "comparing its values per task, method and prior, with "
+                                      "rliable's IQM, bootstrap CIs and probability of improvement"),
 ) -> None:
     """Results pages for the docs, generated from runs: per sweep a markdown page with the
     figures and tables of `llmhrl plot` and every run's eval.json numbers, naming the command
@@ -448,6 +458,18 @@ def results(
 
     _at_least_one("--episodes", episodes)
     out.mkdir(parents=True, exist_ok=True)
+    if by:
+        from llmhrl.analysis.compare import comparison_page
+
+        names = [page] if page else [None] * len(sweep_dirs)
+        groups = [sweep_dirs] if page else [[d] for d in sweep_dirs]
+        for dirs, name in zip(groups, names):
+            tasks = "".join(f" --task {t}" for t in task or [])
+            command = (f"llmhrl results {' '.join(map(str, dirs))} --by {by}"
+                       f"{f' --page {page}' if page else ''}{tasks} --out {out}")
+            typer.echo(str(comparison_page(dirs, out, by, command=command, name=name, tasks=task or None)))
+            _say_unfinished(dirs, task)
+        return
     if page:
         tasks = "".join(f" --task {t}" for t in task or [])
         command = f"llmhrl results {' '.join(map(str, sweep_dirs))} --page {page}{tasks} --out {out}"

@@ -148,11 +148,11 @@ def test_plot_draws_figures_and_tables_from_a_synthetic_sweep(tmp_path):
     assert iqm([0.2, 0.9, 1.0, 1.0]) == pytest.approx(0.95)
 
 
-def test_prior_accuracy_plot_places_each_prior_at_its_measured_top1(tmp_path):
+def test_prior_accuracy_plot_places_each_prior_at_its_measured_information(tmp_path):
     sweep = tmp_path / "sweep"
-    priors = {"smollm(SmolLM2-135M-Instruct.Q4_1)": (0.25, [0.3, 0.5], True),
-              "minilm(all-MiniLM-L6-v2)": (0.5, [0.9, 1.0], False)}
-    for prior, (_, finals, lm) in priors.items():
+    priors = {"smollm(SmolLM2-135M-Instruct.Q4_1)": (0.25, [0.3, 0.5], True, 0.1),
+              "minilm(all-MiniLM-L6-v2)": (0.5, [0.9, 1.0], False, 0.62)}
+    for prior, (_, finals, lm, _) in priors.items():
         for seed, final in enumerate(finals):
             _synthetic_run(sweep, "unlock_reach", "llmxhrl", seed, final, [0.0, 1.0], prior=prior, lm=lm)
     _synthetic_run(sweep, "unlock_reach", "vanilla", 0, 0.2, [0.0, 0.0])
@@ -162,13 +162,15 @@ def test_prior_accuracy_plot_places_each_prior_at_its_measured_top1(tmp_path):
         named = {r["prior"] for r in runs if r["prior"]}
         assert len(named) == 1  # one prior's runs at a time (with the runs that use none)
         asked.append(named.pop())
-        return {"top1_accuracy": priors[asked[-1]][0], "yes_precision": 0.5, "yes_recall": 0.5}
+        return {"top1_accuracy": priors[asked[-1]][0], "yes_precision": 0.5, "yes_recall": 0.5,
+                "information_gain_nats": priors[asked[-1]][3], "recall_at_3": 0.7}
 
     written = make_figures(sweep, tmp_path / "fig", top1)
     md = (tmp_path / "fig" / "prior_accuracy.md").read_text()
-    assert "| unlock_reach | 1000 steps | LLMxHRL (ours) | smollm(SmolLM2-135M-Instruct.Q4_1) | yes | 0.25 | 2 | 0.40 |" in md
-    assert "| minilm(all-MiniLM-L6-v2) | no | 0.50 | 2 | 0.95 |" in md
-    assert "| Vanilla HRL | (none) | - | - | 1 | 0.20 |" in md
+    assert ("| unlock_reach | 1000 steps | LLMxHRL (ours) | smollm(SmolLM2-135M-Instruct.Q4_1) | yes | 0.10 | "
+            "0.70 | 0.25 | 2 | 0.40 |") in md
+    assert "| minilm(all-MiniLM-L6-v2) | no | 0.62 | 0.70 | 0.50 | 2 | 0.95 |" in md
+    assert "| Vanilla HRL | (none) | - | - | - | - | 1 | 0.20 |" in md
     assert (tmp_path / "fig" / "prior_accuracy.png").stat().st_size > 1000
     assert sorted(set(asked)) == sorted(priors) and tmp_path / "fig" / "prior_accuracy.png" in written
     assert (tmp_path / "fig" / "unlock_reach_priors.png").stat().st_size > 1000  # every prior's curve
@@ -186,9 +188,9 @@ def test_prior_accuracy_plot_counts_learned_skill_runs(tmp_path):
     make_figures(sweep, tmp_path / "fig", lambda task, runs: {"top1_accuracy": 0.3, "yes_precision": 0.3,
                                                              "yes_recall": 0.3})
     md = (tmp_path / "fig" / "prior_accuracy.md").read_text()
-    assert "| LLMxHRL (ours) + learned skills | minilm(all-MiniLM-L6-v2) | no | 0.30 | 2 | 0.85 |" in md
-    assert "| LLMxHRL (ours) + learned skills | simulated(error_rate=0.1) | no | 0.30 | 2 | 0.95 |" in md
-    assert "| Vanilla HRL + learned skills | (none) | - | - | 1 | 0.50 |" in md
+    assert "| LLMxHRL (ours) + learned skills | minilm(all-MiniLM-L6-v2) | no | - | - | 0.30 | 2 | 0.85 |" in md
+    assert "| LLMxHRL (ours) + learned skills | simulated(error_rate=0.1) | no | - | - | 0.30 | 2 | 0.95 |" in md
+    assert "| Vanilla HRL + learned skills | (none) | - | - | - | - | 1 | 0.50 |" in md
 
 
 def test_plot_shows_learned_skill_runs_as_their_own_line(tmp_path):

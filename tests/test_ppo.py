@@ -37,6 +37,7 @@ def test_smdp_gae_matches_plain_loop(tiny_cfg, bootstrap):
     """learner.bootstrap_truncated=false: a truncation ends the episode as a termination does."""
     cfg, envs, learner, collector, prior = _setup(tiny_cfg)
     learner.cfg.bootstrap_truncated = bootstrap
+    learner.cfg.discount = "smdp"  # gamma ** duration (the default discounts per decision: test_discount.py)
     batch = collector.collect(8, None, lam=0.0)
     T, N = batch.batch_size
     gen = torch.Generator().manual_seed(1)

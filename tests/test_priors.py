@@ -1,5 +1,7 @@
 """Priors: p_CS = log_softmax(F), the paper's question format, simulated and MiniLM providers."""
 
+import json
+
 import numpy as np
 import pytest
 import torch
@@ -164,3 +166,86 @@ def test_a_priors_answer_leaves_torchs_generator_as_it_was():
     MiniLMPrior().answer(PriorQuery("pick up the green key then open the door", "", ("pick:green:key", "open:door")))
     assert torch.equal(torch.get_rng_state(), before)
     assert load_model.cache_info().currsize == 1  # the answer did load it
+
+
+def test_information_gain_and_recall_at_k_by_hand():
+    from llmhrl.runner.prior_tools import information_gain, recall_at
+
+    K = 55
+    truth = np.zeros(K, bool)
+    truth[3] = True
+    hard = np.zeros(K)
+    hard[3] = 1.0  # the paper's Yes to the right skill alone
+    assert information_gain(hard, truth) == pytest.approx(1 + np.log(K) - np.log(np.e + K - 1), abs=1e-6)
+    assert information_gain(np.zeros(K), truth) == pytest.approx(0.0, abs=1e-6)  # uniform (p_cs is float32)
+    assert information_gain(-hard, truth) < 0  # a No to the right skill alone misleads
+    # ranks: the right skill third, below two others
+    F = np.linspace(0, 1, K)[::-1].copy()
+    F[[0, 3]] = F[[3, 0]]
+    F[2], F[3] = F[3], F[2]  # skill 3 third
+    assert [recall_at(F, truth, k) for k in (1, 3, 5)] == [0.0, 1.0, 1.0]
+    # a tie of four at the top: top-1 holds it a quarter of the time, top-3 three quarters
+    tie = np.zeros(K)
+    tie[[1, 3, 5, 7]] = 1.0
+    assert [recall_at(tie, truth, k) for k in (1, 3, 5)] == [0.25, 0.75, 1.0]
+
+
+def test_prior_inspect_reports_the_information_measure_at_the_seed_asked(tmp_path):
+    from tests.conftest import run_cli
+
+    out = {}
+    for seed in ("600000", "600000", "700000"):
+        r = run_cli("prior", "inspect", "task=unlock_reach", "prior=simulated", "prior.error_rate=0.0",
+                    "--episodes", "2", "--seed", seed, "--no-show")
+        assert r.returncode == 0, r.stderr[-2000:]
+        out.setdefault(seed, []).append(json.loads(r.stdout))
+    a, b = out["600000"]
+    assert a == b and a["seed"] == 600000 and a["episodes"] == 2
+    # the error-free oracle answers Yes to the right skill: its recall is whole, its gain positive
+    assert a["recall_at_5"] == 1.0 and a["information_gain_nats"] > 0.5
+    assert a["recall_at_1"] <= a["recall_at_3"] <= a["recall_at_5"]
+    assert out["700000"][0]["decisions"] > 0
+
+
+def test_answer_maps_by_hand():
+    from llmhrl.priors.mappings import parse
+
+    p = np.array([0.30, 0.10, 0.45, 0.20, 0.45])
+    assert np.array_equal(parse("soft")(p), p.astype(np.float32))
+    assert parse("hard:0.25")(p).tolist() == [1, 0, 1, 0, 1]
+    assert parse("hard")(p).tolist() == [0, 0, 0, 0, 0]  # the paper's 0.5: all No for such a model
+    assert parse("topk:2")(p).tolist() == [0, 0, 1, 0, 1]
+    assert parse("topk:1")(p).tolist() == [0, 0, 1, 0, 0]  # a tie at the cut: the first skill
+    z = parse("zscore:2")(p)
+    assert z.mean() == pytest.approx(0, abs=1e-6) and z.std() == pytest.approx(2, rel=1e-5)
+    assert np.argmax(z) == 2 and parse("zscore")(np.full(4, 0.3)).tolist() == [0, 0, 0, 0]
+    assert (parse("topk:3").tag, parse("hard").tag, parse("zscore:1.5").tag, parse(None).tag) == \
+        ("topk3", "hard0.5", "zscore1.5", "")
+
+
+@pytest.mark.parametrize("spec, says", [("top3", "no such answer map"), ("topk:0", "whole number"),
+                                        ("topk:2.5", "whole number"), ("hard:x", "threshold"),
+                                        ("soft:1", "takes no parameter"), ("zscore:-1", "above 0")])
+def test_a_bad_answer_map_is_refused_before_the_run(tiny_cfg, spec, says):
+    from llmhrl.errors import UserError
+    from llmhrl.runner import build
+
+    with pytest.raises(UserError, match=says):
+        build.check(tiny_cfg("prior=simulated", f"prior.answers={spec}"))
+
+
+def test_an_answer_map_changes_f_and_names_the_prior(tiny_cfg):
+    from llmhrl.runner import build
+
+    q = PriorQuery("open the red door", "", ("pick:red:key", "open:red:door", "pick:blue:key"),
+                   oracle="pick:red:key")
+    plain = build.prior_provider(tiny_cfg("prior=simulated", "prior.error_rate=0.0"))
+    mapped = build.prior_provider(tiny_cfg("prior=simulated", "prior.error_rate=0.0", "prior.answers=zscore:2"))
+    assert mapped.name == plain.name + "+zscore2" and plain.name.startswith("simulated(")
+    f, g = plain.answer(q), mapped.answer(q)
+    assert g.tolist() == pytest.approx((2 * (f - f.mean()) / f.std()).tolist(), rel=1e-5)
+    # soft answers with prior.soft=false are 0/1 already: a map of P(yes) is refused
+    from llmhrl.errors import UserError
+
+    with pytest.raises(UserError, match="prior.soft=true"):
+        build.check(tiny_cfg("prior=smollm", "prior.soft=false", "prior.answers=topk:3"))

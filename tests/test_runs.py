@@ -266,6 +266,19 @@ def test_steps_to_success_weighs_iterations_by_their_episodes():
     assert steps_to_success(lucky, 0.9) is None  # 3 episodes: too few to say
 
 
+def test_steps_to_success_of_one_row_per_episode_reads_the_last_ten_episodes():
+    """Tabular Q-learning logs a row per episode: three rows are three episodes, so the average
+    reaches back to hold ten of them (it found no step at all before)."""
+    from llmhrl.analysis.summary import steps_to_success
+
+    wins = [0, 1, 0, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1]
+    rows = [{"env_steps": 20 * (i + 1), "episodes": i + 1, "train_success": float(w)} for i, w in enumerate(wins)]
+    # episodes 1-10 hold 8 wins, 2-11 hold 9: the first 90%, at episode 11
+    assert steps_to_success(rows, 0.9) == 220
+    assert steps_to_success(rows, 1.0) == 260  # episodes 4-13, after the last loss
+    assert steps_to_success(rows[:9], 0.5) is None  # nine episodes in all
+
+
 def test_force_retrains_instead_of_resuming(tiny_cfg, tmp_path, monkeypatch):
     train(tiny_cfg("prior=simulated"), tmp_path)
     first = _metrics(tmp_path)

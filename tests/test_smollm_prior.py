@@ -149,6 +149,29 @@ def test_answers_are_cached_by_model_hash_and_a_second_seed_hits(tmp_path, monke
     assert p.identity["model_sha256"] and p.identity["dtype"] == "float32"
 
 
+def test_every_answer_map_reads_the_shipped_answers_and_asks_the_model_nothing(tmp_path, monkeypatch):
+    """prior.answers maps P(yes) after the cache: decisions the shipped answers hold are answered
+    under any map with 0 live calls, and F is the map of the model's own P(yes)."""
+    from llmhrl.priors.cache import ResponseCache
+    from llmhrl.priors.mappings import parse
+
+    monkeypatch.setenv("LLMHRL_CACHE_DIR", str(tmp_path / "cache"))
+    _, decisions = _decisions("unlock_reach", "minigrid", 4)
+    soft = build.prior_provider(make_cfg("prior=smollm", "prior.shipped=false", "prior.answers=soft"))
+    P = [soft.answer(q) for q, _ in decisions]
+    assert soft.stats.live_calls > 0
+    ship = tmp_path / "answers.jsonl.gz"
+    assert ResponseCache(tmp_path / "cache").export(ship, provider="smollm") == soft.stats.live_calls
+    monkeypatch.setenv("LLMHRL_CACHE_DIR", str(tmp_path / "empty"))
+    for spec in ("topk:3", "zscore:1", "hard:0.5"):
+        mapped = build.prior_provider(make_cfg("prior=smollm", f"prior.shipped={ship}", f"prior.answers={spec}"))
+        F = [mapped.answer(q) for q, _ in decisions]
+        assert mapped.stats.live_calls == 0 and mapped.stats.shipped_hits == soft.stats.live_calls
+        for f, p in zip(F, P):
+            np.testing.assert_allclose(f, parse(spec)(p), atol=1e-6)
+        assert mapped.name == f"{soft.name}+{parse(spec).tag}"
+
+
 def test_warm_asks_the_decisions_training_asks():
     """`llmhrl prior warm prior=smollm` answers the keys a training run looks up: its enumerated
     contexts hold every decision along oracle trajectories, with the same prompt (skills written

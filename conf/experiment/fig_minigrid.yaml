@@ -11,4 +11,4 @@ hydra:
   sweep:
     dir: multirun/fig_minigrid
     # runs that build no prior (vanilla, shaped, oracle) share one directory across priors
-    subdir: ${task.name}_${method.name}_${prior_tag:${prior.name},${oc.select:prior.error_rate,null},${method.use_prior}}_seed${seed}
+    subdir: ${task.name}_${method.name}_${prior_tag:${prior.name},${oc.select:prior.error_rate,null},${method.use_prior},${oc.select:prior.answers,soft}}_seed${seed}

@@ -14,4 +14,4 @@ hydra:
   sweep:
     dir: multirun/fig_skillhack
     # runs that build no prior (vanilla, oracle) share one directory across priors
-    subdir: ${task.name}_${method.name}_${prior_tag:${prior.name},${oc.select:prior.error_rate,null},${method.use_prior}}_seed${seed}
+    subdir: ${task.name}_${method.name}_${prior_tag:${prior.name},${oc.select:prior.error_rate,null},${method.use_prior},${oc.select:prior.answers,soft}}_seed${seed}

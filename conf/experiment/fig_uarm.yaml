@@ -14,4 +14,4 @@ hydra:
       seed: range(20)
   sweep:
     dir: multirun/fig_uarm
-    subdir: ${task.name}_${method.name}_${prior_tag:${prior.name},${oc.select:prior.error_rate,null},${method.use_prior}}_ep${train.episodes}_seed${seed}
+    subdir: ${task.name}_${method.name}_${prior_tag:${prior.name},${oc.select:prior.error_rate,null},${method.use_prior},${oc.select:prior.answers,soft}}_ep${train.episodes}_seed${seed}

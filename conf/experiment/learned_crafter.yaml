@@ -16,4 +16,4 @@ hydra:
   sweep:
     dir: multirun/learned_crafter
     # vanilla builds no prior: one directory across priors
-    subdir: ${task.name}_${method.name}_${skills.name}_${prior_tag:${prior.name},${oc.select:prior.error_rate,null},${method.use_prior}}_seed${seed}
+    subdir: ${task.name}_${method.name}_${skills.name}_${prior_tag:${prior.name},${oc.select:prior.error_rate,null},${method.use_prior},${oc.select:prior.answers,soft}}_seed${seed}

@@ -11,4 +11,4 @@ hydra:
       seed: range(3)
   sweep:
     dir: multirun/learned_skills
-    subdir: ${task.name}_${method.name}_${skills.name}_${prior_tag:${prior.name},${oc.select:prior.error_rate,null},${method.use_prior}}_seed${seed}
+    subdir: ${task.name}_${method.name}_${skills.name}_${prior_tag:${prior.name},${oc.select:prior.error_rate,null},${method.use_prior},${oc.select:prior.answers,soft}}_seed${seed}

@@ -14,4 +14,4 @@ hydra:
       seed: range(3)
   sweep:
     dir: multirun/prior_quality
-    subdir: ${task.name}_${method.name}_${prior_tag:${prior.name},${prior.error_rate},${method.use_prior}}_seed${seed}
+    subdir: ${task.name}_${method.name}_${prior_tag:${prior.name},${prior.error_rate},${method.use_prior},${oc.select:prior.answers,soft}}_seed${seed}

@@ -9,7 +9,11 @@ epochs: 2             # passes over each rollout (V-trace targets computed once,
 minibatch_size: 64    # transitions per gradient step (a rollout has num_envs * rollout_len)
 normalize_advantage: true  # divide by the rollout's std (sparse task rewards give tiny advantages)
 lr_decay: true        # anneal lr linearly to 0 over the budget, as IMPALA does
-gamma: 0.99           # per primitive step; an option of k steps discounts by gamma**k
+gamma: 0.99           # per primitive step (discount: smdp) or per decision (discount: decision)
+discount: smdp       # the next value's discount after an option of k primitive steps: smdp gamma**k,
+                     # decision gamma (one per high-level decision; llmhrl/learners/discount.py);
+                     # SkillHack, 3 seeds: vanilla as fast either way, llmxhrl [minilm] slower per
+                     # decision on Battle (90% at 62k against 38k; docs/results/discount.md), kept
 rho_thresh: 1.0       # V-trace rho-bar (clips the importance ratio of the TD error)
 c_thresh: 1.0         # V-trace c-bar (clips the trace)
 entropy_coeff: 0.01   # entropy bonus

@@ -5,7 +5,10 @@ num_envs: 16          # option environments stepped in lockstep
 rollout_len: 32       # high-level steps per env per iteration
 epochs: 4             # PPO epochs per iteration
 minibatch_size: 256   # transitions per gradient step
-gamma: 0.99           # per primitive step; an option of k steps discounts by gamma**k
+gamma: 0.99           # per primitive step (discount: smdp) or per decision (discount: decision)
+discount: decision   # the next value's discount after an option of k primitive steps: decision gamma
+                     # (one per high-level decision), smdp gamma**k (llmhrl/learners/discount.py);
+                     # decision learned faster on every MiniGrid task (docs/results/discount.md)
 gae_lambda: 0.95      # GAE lambda
 clip_epsilon: 0.2     # PPO ratio clip
 entropy_coeff: 0.01   # entropy bonus

@@ -16,3 +16,6 @@ cache_dir: null          # default: $LLMHRL_CACHE_DIR, else the user's cache dir
 cache_size_gb: 2
 preflight: true          # check the key / reach the server before training starts
 verbose: false           # true: litellm's own INFO log (4 lines per request); else its WARNINGs only
+answers: soft          # how the answers become F, after the cache (llmhrl/priors/mappings.py): soft
+                       # F = P(yes) | hard:T  F = P(yes) > T | topk:K  Yes to the K most likely skills |
+                       # zscore:S  S * (P - mean) / std within the decision

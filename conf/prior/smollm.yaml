@@ -18,3 +18,6 @@ cache_size_gb: 2
 shipped: true          # what the cache lacks, answer from the answers shipped with llmhrl (the figure sweeps',
                        # llmhrl/priors/shipped/), counted as prior_shipped_hits; false: ask the model;
                        # or a file of `llmhrl prior export FILE.jsonl.gz --provider smollm`
+answers: soft          # how the answers become F, after the cache (llmhrl/priors/mappings.py): soft
+                       # F = P(yes) | hard:T  F = P(yes) > T | topk:K  Yes to the K most likely skills |
+                       # zscore:S  S * (P - mean) / std within the decision

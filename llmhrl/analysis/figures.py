@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from llmhrl.analysis.stats import interquartile_mean as iqm
 from llmhrl.analysis.summary import find_runs, natural_key, run_config, steps_to_success, summarize
 from llmhrl.errors import UserError
 
@@ -68,7 +69,7 @@ def load_runs(roots, tasks=None) -> list[dict]:
         method = method_label(ev["method"], cfg)
         if tasks and ev["task"] not in tasks:
             continue
-        run = {"dir": d, "name": _name(d, root, roots),
+        run = {"dir": d, "name": _name(d, root, roots), "config": cfg,
                "task": ev["task"], "method": method, "seed": ev["seed"],
                "prior": ev.get("train_prior") or ev.get("prior"), "eval": ev, "rows": rows,
                "error_rate": (cfg.get("prior") or {}).get("error_rate"),
@@ -124,14 +125,6 @@ def _name(d: Path, root: Path, roots: list[Path]) -> str:
 def as_dirs(roots) -> list[Path]:
     """A directory, or several, as a list of paths."""
     return [Path(roots)] if isinstance(roots, (str, Path)) else [Path(r) for r in roots]
-
-
-def iqm(x: np.ndarray) -> float:
-    """Interquartile mean: the mean of the middle 50% of the values."""
-    x = np.sort(np.asarray(x, dtype=float))
-    n = len(x)
-    lo, hi = int(np.floor(0.25 * n)), int(np.ceil(0.75 * n))
-    return float(x[lo:hi].mean()) if hi > lo else float(x.mean())
 
 
 def bootstrap_ci(x, stat=np.mean, reps: int = 2000, seed: int = 0) -> tuple[float, float]:
@@ -403,7 +396,9 @@ def priors_plot(runs: list[dict], task: str, out: Path) -> list[Path]:
 
 
 def prior_accuracy_plot(runs: list[dict], out: Path, accuracy_fn) -> list[Path]:
-    """Final success against each prior's measured top-1 accuracy, across every prior of the
+    """Final success against the information each prior gives the policy (``prior inspect``'s
+    gain of the right skill's log-probability over uniform, nats), with its top-1 accuracy in the
+    table, across every prior of the
     sweep (language models filled, stand-ins hollow), llmxhrl and saycan, vanilla as the floor:
     one panel per task (per task and episode budget for episode-budgeted runs)."""
     import matplotlib
@@ -413,8 +408,9 @@ def prior_accuracy_plot(runs: list[dict], out: Path, accuracy_fn) -> list[Path]:
 
     panels = sorted({(r["task"], r["episodes"]) for r in runs})
     fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.6), squeeze=False)
-    lines = ["| task | budget | method | prior | language model | top-1 accuracy | seeds | final success |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = ["| task | budget | method | prior | language model | information (nats) | recall@3 | "
+             "top-1 accuracy | seeds | final success |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for ax, (task, eps) in zip(axes[0], panels):
         here = [r for r in runs if r["task"] == task and r["episodes"] == eps]
         budget = f"{eps} episodes" if eps else f"{here[0]['budget']} steps" if here and here[0]["budget"] else "-"
@@ -422,42 +418,46 @@ def prior_accuracy_plot(runs: list[dict], out: Path, accuracy_fn) -> list[Path]:
             for prior in sorted({r["prior"] for r in here if base_method(r["method"]) == m and r["prior"]}):
                 rs = [r for r in here if base_method(r["method"]) == m and r["prior"] == prior]
                 acc = accuracy_fn(task, rs)
-                top1 = acc.get("top1_accuracy") if isinstance(acc, dict) else acc
+                acc = acc if isinstance(acc, dict) else {"top1_accuracy": acc}
+                top1, info, r3 = (acc.get(k) for k in ("top1_accuracy", "information_gain_nats", "recall_at_3"))
                 lm = bool(rs[0]["eval"].get("train_prior_is_language_model"))
                 y = float(np.mean([r["eval"]["success_rate"] for r in rs]))
+                fmt = lambda v: "-" if v is None else f"{v:.2f}"  # noqa: E731
                 lines.append(f"| {task} | {budget} | {_label(rs[0]['method'])} | {prior} | {'yes' if lm else 'no'} | "
-                             f"{'-' if top1 is None else f'{top1:.2f}'} | {len(rs)} | {y:.2f} |")
-                if top1 is None:
+                             f"{fmt(info)} | {fmt(r3)} | {fmt(top1)} | {len(rs)} | {y:.2f} |")
+                if info is None:
                     continue
-                ax.plot([top1], [y], "o" if m == "llmxhrl" else "s", markersize=7, color=COLORS[m],
+                ax.plot([info], [y], "o" if m == "llmxhrl" else "s", markersize=7, color=COLORS[m],
                         markerfacecolor=COLORS[m] if lm else "white")
                 short = prior.split("(")[0]
                 if "error_rate=" in prior:
                     short += prior[prior.index("("):].replace("error_rate=", "e=")
-                ax.annotate(short, (top1, y), textcoords="offset points", xytext=(4, 4 if m == "llmxhrl" else -9),
+                ax.annotate(short, (info, y), textcoords="offset points", xytext=(4, 4 if m == "llmxhrl" else -9),
                             fontsize=6, rotation=20)
         van_runs = [r for r in here if base_method(r["method"]) == "vanilla"]
         van = [r["eval"]["success_rate"] for r in van_runs]
         if van:
             name = _label(van_runs[0]["method"])
             ax.axhline(np.mean(van), color=COLORS["vanilla"], linestyle="--", label=name)
-            lines.append(f"| {task} | {budget} | {name} | (none) | - | - | {len(van)} | "
+            lines.append(f"| {task} | {budget} | {name} | (none) | - | - | - | - | {len(van)} | "
                          f"{np.mean(van):.2f} |")
         for m, marker in (("llmxhrl", "o"), ("saycan", "s")):
             if any(base_method(r["method"]) == m for r in here):
                 ax.plot([], [], marker, color=COLORS[m], label=LABELS[m])
         ax.plot([], [], "o", color="gray", markerfacecolor="white", label="hollow: not a language model")
-        ax.set_xlim(-0.02, 1.05)
+        ax.axvline(0.0, color="gray", linewidth=0.5)
         ax.set_ylim(-0.02, 1.05)
-        ax.set_xlabel("prior's top-1 accuracy (prior inspect, seeds 500000+)")
+        ax.set_xlabel("information: log p_CS(right skill) - log(1/K), nats (prior inspect)")
         ax.set_ylabel("final success")
         ax.set_title(f"{task} ({budget})", fontsize=8)
         ax.legend(fontsize=6, loc="lower right")
-    fig.suptitle("Where each prior stands: success against its measured top-1 accuracy", fontsize=9)
+    fig.suptitle("Where each prior stands: success against the information it gives the policy", fontsize=9)
     paths = _save(fig, out / "prior_accuracy")
     (out / "prior_accuracy.md").write_text(
-        "Final success against the prior's top-1 accuracy along oracle trajectories (`llmhrl prior "
-        "inspect`, seeds 500000+). \"language model\": the prior's answers come from a language model "
+        "Final success against the information the prior gives the policy along oracle trajectories "
+        "(`llmhrl prior inspect`, seeds 500000+): the mean log-probability its `p_CS` gives the right "
+        "skill over a uniform choice, in nats at lambda = 1 (0: no information; negative: it "
+        "misleads), beside recall@3 and top-1 accuracy. \"language model\": the prior's answers come from a language model "
         "answering the question (simulated and minilm are stand-ins).\n\n" + "\n".join(lines) + "\n")
     return [*paths, out / "prior_accuracy.md"]
 

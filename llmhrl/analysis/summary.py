@@ -17,10 +17,12 @@ def read_metrics(run_dir: Path) -> list[dict]:
 def steps_to_success(rows: list[dict], threshold: float = 0.9, window: int = 3,
                      min_episodes: int = 10) -> int | None:
     """Primitive env steps at which training success, averaged over the episodes that ended in
-    the last ``window`` iterations, first reaches ``threshold`` with at least ``min_episodes``
-    of them; None if it never does. (Early iterations end few episodes, often the lucky short
-    ones: one success out of one episode is not 100%.) Rows without episode counts weigh one
-    each."""
+    the last ``window`` iterations, first reaches ``threshold``; None if it never does. The
+    average needs at least ``min_episodes`` episodes: where the last ``window`` iterations ended
+    fewer, it reaches back over as many earlier iterations as it takes (a learner that logs one
+    row per episode, as tabular Q-learning does, is averaged over its last ``min_episodes``
+    episodes; early PPO iterations end few episodes, often the lucky short ones: one success out
+    of one episode is not 100%). Rows without episode counts weigh one each."""
     counted = all("episodes" in r for r in rows)
     prev, succ, n = 0, [], []
     for r in rows:
@@ -29,10 +31,14 @@ def steps_to_success(rows: list[dict], threshold: float = 0.9, window: int = 3,
         n.append(k)
         succ.append((r["train_success"] or 0.0) * k)
     for i in range(window - 1, len(rows)):
-        total = sum(n[i - window + 1 : i + 1])
+        start = i - window + 1
+        total = sum(n[start : i + 1])
+        while counted and total < min_episodes and start > 0:
+            start -= 1
+            total += n[start]
         if total == 0 or (counted and total < min_episodes):
             continue
-        if sum(succ[i - window + 1 : i + 1]) / total >= threshold:
+        if sum(succ[start : i + 1]) / total >= threshold:
             return int(rows[i]["env_steps"])
     return None
 

@@ -9,8 +9,9 @@ learner's policy ``pi`` and the actor's ``mu``,
 
     v_s = V(s) + sum_t (prod_{i<t} gamma_i c_i) rho_t' (r_t + gamma_t V(s_{t+1}) - V(s_t)),
 
-with ``rho' = min(rho_bar, rho)``, ``c = min(c_bar, rho)`` and the SMDP discount
-``gamma_t = gamma ** k_t`` of an option of ``k_t`` primitive steps. The policy gradient uses
+with ``rho' = min(rho_bar, rho)``, ``c = min(c_bar, rho)`` and the discount ``gamma_t`` of
+``learner.discount``: ``gamma ** k_t`` of an option of ``k_t`` primitive steps (smdp), or
+``gamma`` per decision (decision). The policy gradient uses
 ``rho_t' (r_t + gamma_t v_{s_{t+1}} - V(s_t))``.
 
 The prior is applied exactly as in PPO: the actor samples from ``pi(s) + lambda * p_CS`` and
@@ -38,6 +39,7 @@ from tensordict import TensorDict
 from torchrl.objectives.value.functional import vtrace_advantage_estimate
 
 from llmhrl import forkserver
+from llmhrl.learners.discount import transition_discount
 from llmhrl.learners.ppo import PPOConfig, PPOLearner
 from llmhrl.learners.rollout import Collector
 
@@ -52,6 +54,7 @@ class ImpalaConfig(PPOConfig):
     minibatch_size: int = 64
     normalize_advantage: bool = True
     lr_decay: bool = True
+    discount: str = "smdp"
 
 
 class ImpalaLearner(PPOLearner):
@@ -78,7 +81,8 @@ class ImpalaLearner(PPOLearner):
         next_values = torch.cat([value[1:], next_value.unsqueeze(0)], 0)
         done = batch["done"].unsqueeze(-1)
         next_values = torch.where(done, batch["next_state_value"], next_values)
-        vs, adv, rho = vtrace(self.cfg.gamma ** batch["duration"].float().unsqueeze(-1), log_pi,
+        gamma = transition_discount(self.cfg.gamma, batch["duration"], self.cfg.discount).unsqueeze(-1)
+        vs, adv, rho = vtrace(gamma, log_pi,
                               batch["action_log_prob"].unsqueeze(-1), value, next_values,
                               batch["reward"].unsqueeze(-1), done,
                               (batch["terminated"] if self.cfg.bootstrap_truncated else done.squeeze(-1)).unsqueeze(-1),

@@ -8,8 +8,9 @@ terms :meth:`PPOLearner.loss_terms` computes on the tensors with the same operat
 the distribution from the stored batch, so it sees the same bias and the importance ratio
 compares the policy that actually sampled with the updated one (it is exactly 1 on fresh data).
 
-Advantages come from TorchRL's GAE with a per-transition discount ``gamma ** k``, where ``k`` is
-the option's duration in primitive steps (SMDP discounting).
+Advantages come from TorchRL's GAE with a per-transition discount: ``gamma ** k``, where ``k`` is
+the option's duration in primitive steps (``learner.discount=smdp``), or ``gamma`` per decision
+(``learner.discount=decision``); :mod:`llmhrl.learners.discount` defines both.
 """
 
 from __future__ import annotations
@@ -25,6 +26,8 @@ from torch import nn
 from torchrl.modules import ProbabilisticActor, ValueOperator
 from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value.functional import generalized_advantage_estimate
+
+from llmhrl.learners.discount import transition_discount
 
 
 @dataclass
@@ -48,6 +51,7 @@ class PPOConfig:
     head_hidden: int = 64
     skill_head: bool = True
     bootstrap_truncated: bool = True
+    discount: str = "decision"
 
 
 class ObsEncoder(nn.Module):
@@ -636,10 +640,11 @@ class PPOLearner:
     # -- learning ----------------------------------------------------------------------
     @torch.no_grad()
     def advantages(self, batch: TensorDict, next_value: torch.Tensor) -> None:
-        """GAE over a [T, N] batch with per-step discount gamma ** duration (SMDP)."""
+        """GAE over a [T, N] batch with each transition's discount (``learner.discount``: gamma **
+        duration, or gamma per decision)."""
         value = batch["state_value"]  # [T, N, 1]
         next_values = torch.cat([value[1:], next_value.unsqueeze(0)], 0)
-        gamma = self.cfg.gamma ** batch["duration"].float().unsqueeze(-1)
+        gamma = transition_discount(self.cfg.gamma, batch["duration"], self.cfg.discount).unsqueeze(-1)
         done = batch["done"].unsqueeze(-1)
         # bootstrap_truncated=false: a time limit is the episode's end (what the task's limits
         # mean when the observation does not show the time left)

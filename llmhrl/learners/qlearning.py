@@ -8,7 +8,8 @@ is the SMDP Q-learning rule of an option of ``k`` primitive steps,
 
     Q(s, a) <- Q(s, a) + alpha * (R + gamma**k * max_a' Q(s', a') * (1 - terminal) - Q(s, a)),
 
-with ``R`` the option's discounted reward. States are the env's discrete observation arrays
+with ``R`` the option's discounted reward; ``learner.discount=decision`` puts ``gamma`` in place of
+``gamma**k`` (one discount per decision, :mod:`llmhrl.learners.discount`). States are the env's discrete observation arrays
 (the uArm's ``[arm_location, holding, red_location, green_location]``), used as table keys.
 """
 
@@ -17,6 +18,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from llmhrl.learners.discount import option_discount
 
 
 @dataclass
@@ -27,6 +30,7 @@ class QConfig:
     gamma: float = 0.95
     temperature: float = 0.1
     state_key: str = "state"
+    discount: str = "smdp"
 
 
 class TabularQ:
@@ -56,7 +60,8 @@ class TabularQ:
     def update(self, obs, action: int, reward: float, duration: int, next_obs, terminal: bool) -> float:
         """One SMDP Q-learning step; returns the TD error."""
         q = self.values(obs)
-        target = reward + (0.0 if terminal else self.cfg.gamma ** duration * self.values(next_obs).max())
+        target = reward + (0.0 if terminal else option_discount(self.cfg.gamma, duration, self.cfg.discount)
+                                             * self.values(next_obs).max())
         td = target - q[action]
         q[action] += self.cfg.alpha * td
         return float(td)

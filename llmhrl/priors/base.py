@@ -84,6 +84,15 @@ class PriorProvider:
     def __init__(self) -> None:
         self.stats = PriorStats()
         self._memo: dict[tuple, np.ndarray] = {}
+        self.answers = None  # prior.answers (llmhrl/priors/mappings.py); None: soft, F as answered
+
+    def set_answers(self, answers) -> None:
+        """Map every decision's answers with ``answers`` (an :class:`~llmhrl.priors.mappings.
+        AnswerMap`) before they are F; a map other than ``soft`` is part of the prior's name
+        (``smollm(...)+topk3``), so no result shows one map's numbers under another's."""
+        self.answers = None if answers is None or answers.name == "soft" else answers
+        if self.answers is not None:
+            self.name = f"{self.name}+{self.answers.tag}"
 
     def answer(self, query: PriorQuery) -> np.ndarray:
         """``F``: one answer in [0, 1] per skill (1 = "Yes")."""
@@ -106,6 +115,8 @@ class PriorProvider:
                 F = np.asarray(self._answer(query), dtype=np.float32)
             if F.shape != (len(query.skills),):
                 raise RuntimeError(f"{self.name} returned {F.shape} answers for {len(query.skills)} skills")
+            if self.answers is not None:
+                F = self.answers(F)
             self._memo[key] = F
         else:
             self.stats.memo_hits += 1

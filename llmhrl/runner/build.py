@@ -13,6 +13,7 @@ from omegaconf import DictConfig, OmegaConf
 from llmhrl.devices import check_device, resolve_device
 from llmhrl.envs import TASKS, make_task
 from llmhrl.errors import UserError
+from llmhrl.learners.discount import DISCOUNTS
 from llmhrl.priors.base import PriorProvider, PriorQuery, p_cs
 from llmhrl.skills.option_env import OptionEnv
 
@@ -142,6 +143,10 @@ def check_learner(cfg: DictConfig, section: str = "learner", where: str | None =
             raise ConfigError(f"{section}.{key} must be {want}, got {value!r} ({where})")
     for key in _LEARNER_FLAGS:
         _flag(cfg, f"{section}.{key}")
+    if "discount" in lcfg and lcfg.discount not in DISCOUNTS:
+        raise ConfigError(f"{section}.discount must be one of {', '.join(DISCOUNTS)}, got "
+                          f"{lcfg.discount!r} ({where}: smdp discounts an option of k steps by "
+                          "gamma**k, decision by gamma)")
 
 
 def check_settings(cfg: DictConfig) -> None:
@@ -251,6 +256,8 @@ def check(cfg: DictConfig) -> None:
         raise ConfigError(f"method.policy must be learned, oracle or saycan, got {cfg.method.policy!r}")
     if cfg.method.use_prior and cfg.prior.name == "none":
         raise ConfigError(f"method={cfg.method.name} needs a prior; pass e.g. prior=minilm or prior=simulated")
+    if cfg.method.use_prior:
+        answer_map(cfg)
     if cfg.method.use_prior and cfg.prior.get("preflight", False):
         check_prior_access(cfg)  # a missing key fails here, before anything is built
     if cfg.method.use_prior and cfg.prior.name == "smollm":
@@ -298,7 +305,29 @@ LLM_PRIORS = ("openai", "litellm", "local", "replay")
 PRIORS = ("smollm", "minilm", "simulated", "hf", *LLM_PRIORS)
 
 
+def answer_map(cfg: DictConfig):
+    """``prior.answers`` parsed (llmhrl/priors/mappings.py): soft where the prior has no such key.
+    A map of P(yes) needs the prior's soft answers where it has a ``soft`` switch."""
+    from llmhrl.priors.mappings import BadAnswerMap, parse
+
+    try:
+        m = parse(OmegaConf.select(cfg, "prior.answers", default="soft"))
+    except BadAnswerMap as e:
+        raise ConfigError(str(e)) from None
+    if m.name not in ("soft", "hard") and cfg.prior.get("soft", True) is False:
+        raise ConfigError(f"prior.answers={m.spec} maps the model's P(yes), but prior.soft=false makes its "
+                          f"answers 0 or 1 first: set prior.soft=true")
+    return m
+
+
 def prior_provider(cfg: DictConfig, preflight: bool | None = None) -> PriorProvider:
+    """The configured prior, its answers mapped by ``prior.answers``."""
+    provider = _provider(cfg, preflight)
+    provider.set_answers(answer_map(cfg))
+    return provider
+
+
+def _provider(cfg: DictConfig, preflight: bool | None = None) -> PriorProvider:
     name = cfg.prior.name
     if name == "minilm":
         from llmhrl.priors.minilm import MiniLMPrior

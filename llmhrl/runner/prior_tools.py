@@ -12,7 +12,7 @@ import numpy as np
 from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig
 
-from llmhrl.priors.base import PriorQuery
+from llmhrl.priors.base import PriorQuery, p_cs
 from llmhrl.runner import build
 from llmhrl.runner.progress import track
 from llmhrl.skills.option_env import format_traj
@@ -116,13 +116,37 @@ def warm(cfg: DictConfig, scope: str = "all", max_goals: int | None = None,
 
 
 # -- inspect ---------------------------------------------------------------------------
+RECALL_AT = (1, 3, 5)
+
+
+def recall_at(F: np.ndarray, truth: np.ndarray, k: int) -> float:
+    """Whether the right skill is among the prior's ``k`` highest answers, ties broken at random
+    (its expected value: a tie across the cut counts the share of the tie that falls inside)."""
+    f = float(F[truth].max())
+    above = int((F > f + 1e-9).sum())
+    tied = int((np.abs(F - f) <= 1e-9).sum())
+    return float(np.clip((k - above) / tied, 0.0, 1.0))
+
+
+def information_gain(F: np.ndarray, truth: np.ndarray) -> float:
+    """How much the prior tells the policy of the right skill, in nats: ``p_CS(right) - log(1/K)``
+    with ``p_CS = log_softmax(F)`` at lambda = 1, over ``K`` skills. 0: no more than a uniform
+    choice; a Yes to the right skill alone and No to the ``K - 1`` others gives
+    ``1 + log K - log(e + K - 1)`` (0.97 nats at K = 55)."""
+    return float(p_cs(F).numpy()[truth].max() + np.log(len(F)))
+
+
 def inspect(cfg: DictConfig, episodes: int = 20, seed: int = 500_000) -> dict:
-    """Score the prior along oracle trajectories: for each decision, is the right next skill
-    the prior's choice? Returns the metrics and the table of the first episode."""
+    """Score the prior along oracle trajectories of ``episodes`` layouts from ``seed`` on: for
+    each decision, the log-probability its ``p_CS`` adds to the right next skill over uniform
+    (nats, lambda = 1), whether the right skill is its choice (top-1) or among its k best
+    (recall@k), and the precision, recall and size of its Yes set (F > 0.5). Returns the
+    metrics and the table of the first episode."""
     env = build.option_env(cfg)
     provider = build.prior_provider(cfg)
     skills = tuple(env.library.descriptions)
     top1, only, tp, fp, fn, n_yes, rows = [], [], 0, 0, 0, [], []
+    gain, recall = [], {k: [] for k in RECALL_AT}
     for ep in range(episodes):
         env.reset(seed=seed + ep)
         for _ in range(env.max_decisions):
@@ -131,6 +155,9 @@ def inspect(cfg: DictConfig, episodes: int = 20, seed: int = 500_000) -> dict:
             truth = np.array([s == oracle for s in skills])
             best = np.flatnonzero(F >= F.max() - 1e-9)
             top1.append(float(truth[best].sum() / len(best)))  # greedy choice, ties split evenly
+            gain.append(information_gain(F, truth))
+            for k in RECALL_AT:
+                recall[k].append(recall_at(F, truth, k))
             yes = F > 0.5
             only.append(bool(yes[truth].any() and yes.sum() == 1))
             tp += int((yes & truth).sum())
@@ -147,7 +174,10 @@ def inspect(cfg: DictConfig, episodes: int = 20, seed: int = 500_000) -> dict:
                 break
     return {
         "task": cfg.task.name, "prior": provider.name,
-        "is_language_model": provider.is_language_model, "decisions": len(top1),
+        "is_language_model": provider.is_language_model, "seed": seed, "episodes": episodes,
+        "decisions": len(top1), "skills": len(skills),
+        "information_gain_nats": float(np.mean(gain)),
+        **{f"recall_at_{k}": float(np.mean(v)) for k, v in recall.items()},
         "top1_accuracy": float(np.mean(top1)), "only_oracle_yes": float(np.mean(only)),
         "yes_precision": tp / (tp + fp) if tp + fp else 0.0,
         "yes_recall": tp / (tp + fn) if tp + fn else 0.0,

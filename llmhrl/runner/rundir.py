@@ -23,7 +23,8 @@ LOADED_VERSION = code_version()
 def run_name(cfg: DictConfig) -> str:
     """How the console and the log name a run: task/method/prior/s<seed>, the prior as the sweep
     directories name it (``none``, ``simulated0.1``)."""
-    prior = resolvers.prior_tag(cfg.prior.name, OmegaConf.select(cfg, "prior.error_rate"), cfg.method.use_prior)
+    prior = resolvers.prior_tag(cfg.prior.name, OmegaConf.select(cfg, "prior.error_rate"), cfg.method.use_prior,
+                                OmegaConf.select(cfg, "prior.answers"))
     variant = resolvers.run_variant(OmegaConf.select(cfg, "skills.name", default="planner"),
                                     OmegaConf.select(cfg, "learner.name", default="ppo"))
     return f"{cfg.task.name}/{cfg.method.name}{variant}/{prior}/s{cfg.seed}"

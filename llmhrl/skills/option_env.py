@@ -3,7 +3,7 @@
 A step runs skill ``a`` until it hands control back and returns the SMDP transition of the
 options framework: the reward of the primitive steps discounted within the option,
 ``R = sum_{i<k} gamma^i r_i``, and the option's duration ``k`` in primitive steps (the learner
-discounts the next value by ``gamma^k``). It also carries the language the prior needs: the
+discounts the next value by ``gamma^k`` or by ``gamma``, as ``learner.discount`` says). It also carries the language the prior needs: the
 goal ``l_goal_inst`` and the trajectory ``l_traj``, the last two skills completed (paper,
 Appendix "Prompt Design": "2 actions are sufficient").
 
