@@ -26,7 +26,7 @@ from pathlib import Path
 import torch
 from hydra import compose, initialize_config_dir
 
-from llmhrl.runner import build
+from llmhrl.runner import build, machine
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -47,7 +47,7 @@ def main() -> None:
     ap.add_argument("overrides", nargs="*", default=["task=key_corridor_v1", "method=vanilla"])
     a = ap.parse_args()
     torch.set_num_threads(a.threads)
-    build.keep_freed_memory()
+    machine.keep_freed_memory()
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base=None):
         cfg = compose("config", overrides=a.overrides)
     torch.manual_seed(0)

@@ -67,6 +67,22 @@ app = _App(
 )
 
 
+def _version(value: bool) -> None:
+    if value:
+        from llmhrl import __version__
+        from llmhrl.provenance import code_version
+
+        code = code_version()
+        typer.echo(f"llmhrl {__version__}" + ("" if code.startswith("llmhrl") else f" (code {code})"))
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                       help="The installed version (and the checkout's commit) and exit.")) -> None:
+    """LLM-augmented hierarchical agents: train, evaluate and inspect LLMxHRL runs."""
+
+
 @app.command(
     context_settings={"allow_extra_args": True, "ignore_unknown_options": True,
                       "help_option_names": []},
@@ -404,7 +420,16 @@ def _accuracy_fn(out: Path, episodes: int):
             known = json.loads(cache.read_text())
             if "information_gain_nats" in known:  # measured before the measure: measure again
                 return known
-        result = inspect(compose_cfg(overrides), episodes)
+        try:
+            cfg = compose_cfg(overrides)
+        except Exception as e:  # a part of the user's own (--config-dir): the run's recorded config
+            from hydra.errors import HydraException
+            from omegaconf import OmegaConf
+
+            if not isinstance(e, HydraException):
+                raise
+            cfg = OmegaConf.create(cfgs[0])
+        result = inspect(cfg, episodes)
         result.pop("table")
         out.mkdir(parents=True, exist_ok=True)
         cache.write_text(json.dumps(result, indent=2))

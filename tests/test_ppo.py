@@ -6,7 +6,7 @@ import torch
 
 from llmhrl.learners.rollout import Collector
 from llmhrl.learners.schedules import lambda_at
-from llmhrl.runner import build
+from llmhrl.runner import build, machine
 
 
 def _setup(tiny_cfg):
@@ -203,10 +203,10 @@ def test_trunk_multiplies_only_the_inputs_that_differ_between_rows():
 def test_torch_threads_setting():
     import os
 
-    assert build.threads(3) == 3
-    assert build.threads("auto") == max(1, min(len(os.sched_getaffinity(0)), 8))  # not under Hydra
-    with pytest.raises(build.ConfigError, match="torch_threads"):
-        build.threads(0)
+    assert machine.threads(3) == 3
+    assert machine.threads("auto") == max(1, min(len(os.sched_getaffinity(0)), 8))  # not under Hydra
+    with pytest.raises(machine.ThreadsError, match="torch_threads"):
+        machine.threads(0)
 
 
 def test_direct_module_calls_equal_the_tensordict_modules_the_loss_runs(tiny_cfg):

@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from llmhrl.learners import rollout
-from llmhrl.runner import build
+from llmhrl.runner import build, machine
 from llmhrl.runner.train import train
 from tests.conftest import TINY, crash_on, run_cli
 
@@ -332,29 +332,29 @@ def test_crowded_cores_are_named_before_a_run_of_several_threads():
     import subprocess
     import sys
 
-    assert build.crowded(1, cores=2, busy=5.0, machine=2) is None  # one thread spins on nobody
-    assert build.crowded(2, cores=2, busy=0.1, machine=2) is None  # an idle machine
-    assert build.crowded(2, cores=2, busy=0.6, machine=2) is None  # less than a core of others' work
-    assert build.crowded(2, cores=2, busy=1.0, machine=2) is not None  # one other busy process
-    assert build.crowded(4, cores=16, busy=3.0, machine=16) is None  # room beside the others
-    msg = build.crowded(2, cores=2, busy=2.0, machine=2)
+    assert machine.crowded(1, cores=2, busy=5.0, machine=2) is None  # one thread spins on nobody
+    assert machine.crowded(2, cores=2, busy=0.1, machine=2) is None  # an idle machine
+    assert machine.crowded(2, cores=2, busy=0.6, machine=2) is None  # less than a core of others' work
+    assert machine.crowded(2, cores=2, busy=1.0, machine=2) is not None  # one other busy process
+    assert machine.crowded(4, cores=16, busy=3.0, machine=16) is None  # room beside the others
+    msg = machine.crowded(2, cores=2, busy=2.0, machine=2)
     assert "2 torch threads on 2 cores" in msg and "train.torch_threads=1" in msg
-    assert "train.torch_threads=4" in build.crowded(8, cores=8, busy=4.0, machine=8)
+    assert "train.torch_threads=4" in machine.crowded(8, cores=8, busy=4.0, machine=8)
     # a Slurm job's 8 cores of a busy 64-core node: the node's load says nothing about them
-    assert build.crowded(8, cores=8, busy=60.0, machine=64) is None
+    assert machine.crowded(8, cores=8, busy=60.0, machine=64) is None
 
     import os
 
     # the other test worker's load comes and goes between its tests: the quietest of a few
     # readings without the spin against the busiest of a few with it (one pair of readings failed
     # when that worker went idle between them: 1.15 cores with the spin against 1.00 without)
-    idle = min(build.busy_cores(0.2) for _ in range(3))
+    idle = min(machine.busy_cores(0.2) for _ in range(3))
     if idle + 1.0 > (os.cpu_count() or 1):  # no whole core free: the spin would share one and not show
         pytest.skip(f"the machine is busy ({idle:.1f} of {os.cpu_count()} cores): no free core to measure a spin on")
     spin = subprocess.Popen([sys.executable, "-c", "while True: pass"])
     try:
         time.sleep(0.3)
-        busy = max(build.busy_cores(0.3) for _ in range(3))
+        busy = max(machine.busy_cores(0.3) for _ in range(3))
         assert busy > idle + 0.5, (busy, idle)
     finally:
         spin.kill()
@@ -362,8 +362,8 @@ def test_crowded_cores_are_named_before_a_run_of_several_threads():
 
 def test_a_crowded_run_says_so_in_its_log(tiny_cfg, tmp_path, monkeypatch):
     monkeypatch.setattr(build, "set_threads", lambda n: None)  # keep this test worker's threads
-    monkeypatch.setattr(build.os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
-    monkeypatch.setattr(build.os, "cpu_count", lambda: 2)
+    monkeypatch.setattr(machine.os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
+    monkeypatch.setattr(machine.os, "cpu_count", lambda: 2)
     for used, name in ((2.0, "busy"), (0.0, "idle")):
         monkeypatch.setattr(build, "busy_cores", lambda used=used: used)  # what others use now
         train(tiny_cfg("train.torch_threads=2", "prior=simulated"), tmp_path / name)

@@ -140,13 +140,13 @@ def test_env_pickles_mid_episode_by_replaying_its_keys():
 
 
 def test_caption_and_prompt_speak_nethack(tiny_cfg):
-    from llmhrl.runner import build
+    from llmhrl.runner import build, parts
 
     cfg = tiny_cfg("env=skillhack", "task=battle", "prior=simulated")
     env = build.option_env(cfg)
     env.reset(seed=0)
     assert "silver saber" in env.state_text and "newt" in env.state_text
-    prompts = build._prompts(cfg)
+    prompts = parts._prompts(cfg)
     text = prompts.render(env.goal, "picked up a silver saber", "Wield", env.library.descriptions,
                           env.state_text)
     assert "You are a NetHack Agent equipped with the following skills" in text

@@ -13,7 +13,7 @@ import pytest
 
 from llmhrl.priors.base import PriorQuery
 from llmhrl.priors.smollm import Scorer, SmolLMPrior, load, shipped_model
-from llmhrl.runner import build
+from llmhrl.runner import build, parts
 from tests.conftest import TINY, make_cfg
 
 pytestmark = pytest.mark.slow
@@ -145,7 +145,7 @@ def test_answers_are_cached_by_model_hash_and_a_second_seed_hits(tmp_path, monke
 
     assert learning("s0") == learning("again") == learning("shipped")
     # the key names the model file by content: another dtype is another identity
-    p = SmolLMPrior(build._prompts(make_cfg()), dtype="float32", device="cpu")
+    p = SmolLMPrior(parts._prompts(make_cfg()), dtype="float32", device="cpu")
     assert p.identity["model_sha256"] and p.identity["dtype"] == "float32"
 
 

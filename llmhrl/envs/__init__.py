@@ -31,6 +31,24 @@ TASKS: dict[str, tuple[str, str]] = {
 }
 
 
+# task name -> env family, for tasks added from outside llmhrl (:func:`add_task`); llmhrl's own
+# tasks live in llmhrl/envs/<family>/
+_FAMILY: dict[str, str] = {}
+
+
+def add_task(name: str, entry_point: str, env: str, env_id: str | None = None) -> None:
+    """Add task ``name`` of env family ``env``: a gymnasium env given as ``module:Class``
+    (:func:`llmhrl.registry.task` is the way a user's module calls it)."""
+    if ":" not in entry_point:
+        raise ValueError(f"task {name!r}: entry_point must be 'module:Class', got {entry_point!r}")
+    env_id = env_id or f"llmhrl_user/{name}-v0"
+    TASKS[name] = (env_id, entry_point)
+    _FAMILY[name] = env
+    if env_id in gym.registry:
+        del gym.registry[env_id]
+    gym.register(id=env_id, entry_point=entry_point)
+
+
 def _known(name: str) -> str:
     if name not in TASKS:
         raise ValueError(f"unknown task {name!r}; known tasks: {', '.join(sorted(TASKS))}")
@@ -40,7 +58,7 @@ def _known(name: str) -> str:
 def task_env(name: str) -> str:
     """The environment family of a task: ``minigrid``, ``crafter``, ``skillhack`` or ``uarm``;
     an unknown name fails with the valid list."""
-    return TASKS[_known(name)][1].split(".")[2]
+    return _FAMILY.get(name) or TASKS[_known(name)][1].split(".")[2]
 
 
 def register_all() -> None:

@@ -1,11 +1,12 @@
-"""Where the Hydra config groups live (``conf/`` at the top of the checkout), and the settings that
+"""Where the Hydra config groups live (``llmhrl/conf/``, in the wheel too; ``conf/`` at the top of
+a checkout links to it), and the settings that
 one task gets on one skill library (``conf/_task_skills/<task>_<skills>.yaml``)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-CONF_DIR = str(Path(__file__).resolve().parents[2] / "conf")
+CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
 
 
 def leaves(tree: dict, prefix: str = "") -> dict:

@@ -35,7 +35,7 @@ from llmhrl.errors import CheckpointMismatch
 from llmhrl.learners.ppo import PPOConfig, PPOLearner
 from llmhrl.learners.rollout import Collector
 from llmhrl.provenance import code_version
-from llmhrl.runner import build
+from llmhrl.runner import build, checks, machine
 from llmhrl.runner.progress import Progress
 from llmhrl.runner.rundir import clash_text, config_clash, trim_metrics
 from llmhrl.runner.train import restore, save_checkpoint
@@ -62,9 +62,9 @@ def check(cfg: DictConfig) -> list[str]:
     section = "skills.pretrain" if cfg.env.name == "minigrid" else "skills.pretrain.crafter"
     view = OmegaConf.create({"skills": {"pretrain": {"learner": p.learner}}})
     OmegaConf.update(view, section, {k: p.get(k) for k in ("env_steps", "eval_episodes", "steps")}, merge=True)
-    build.check_learner(view, "skills.pretrain.learner", "conf/skills/learned.yaml")
+    checks.check_learner(view, "skills.pretrain.learner", "conf/skills/learned.yaml")
     for key in ("env_steps", "eval_episodes", *(f"steps.{t}" for t in p.get("steps") or {})):
-        build._whole(view, f"{section}.{key}", 1, " (conf/skills/learned.yaml)")
+        checks._whole(view, f"{section}.{key}", 1, " (conf/skills/learned.yaml)")
     _order(settings(cfg), types)  # an init_from cycle would wait forever
     return types
 
@@ -170,7 +170,7 @@ def _pretrain_parallel(cfg: DictConfig, types: list[str], out: Path, jobs: int) 
     deps = _order(settings(cfg), types)
     container = OmegaConf.to_container(cfg, resolve=True)
     if str(cfg.train.torch_threads) == "auto":
-        container["train"]["torch_threads"] = max(1, build._cores() // jobs)
+        container["train"]["torch_threads"] = max(1, machine._cores() // jobs)
     metas: dict[str, dict] = {}
     running: dict = {}
     # each worker forks from a server that imported this module once (llmhrl/forkserver.py)
@@ -262,9 +262,9 @@ def pretrain(cfg: DictConfig, name: str, out: Path, progress: bool = True) -> di
     out.mkdir(parents=True, exist_ok=True)
     p = settings(cfg)
     seed = int(cfg.seed)
-    threads = build.threads(cfg.train.torch_threads)
-    build.set_threads(threads)
-    warning = build.crowded(threads)
+    threads = machine.threads(cfg.train.torch_threads)
+    machine.set_threads(threads)
+    warning = machine.crowded(threads)
     if warning:
         logging.getLogger("llmhrl.skills").warning(f"skills pretrain {name}: {warning}")
     torch.manual_seed(seed)

@@ -13,7 +13,7 @@ from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig
 
 from llmhrl.priors.base import PriorQuery, p_cs
-from llmhrl.runner import build
+from llmhrl.runner import build, parts
 from llmhrl.runner.progress import track
 from llmhrl.skills.option_env import format_traj
 from llmhrl.runner.conf import CONF_DIR
@@ -97,7 +97,7 @@ def _price(cfg: DictConfig, prompt_tokens: int, completion_tokens: int) -> float
     try:
         from llmhrl.priors.llm import _litellm
 
-        p_cost, c_cost = _litellm().cost_per_token(model=build._litellm_model(cfg), prompt_tokens=prompt_tokens,
+        p_cost, c_cost = _litellm().cost_per_token(model=parts._litellm_model(cfg), prompt_tokens=prompt_tokens,
                                                    completion_tokens=completion_tokens)
         return float(p_cost + c_cost)
     except Exception:

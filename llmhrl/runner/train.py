@@ -21,7 +21,7 @@ from omegaconf import DictConfig, OmegaConf
 from llmhrl.errors import CheckpointMismatch
 from llmhrl.learners.schedules import lambda_at
 from llmhrl.priors.llm import PriorUnavailable
-from llmhrl.runner import build, resolvers  # noqa: F401  (config resolvers)
+from llmhrl.runner import build, machine, resolvers  # noqa: F401  (config resolvers)
 from llmhrl.runner.conf import CONF_DIR  # noqa: F401  (re-exported: tests and tools compose with it)
 from llmhrl.runner.conf import task_skills_settings
 from llmhrl.runner.evaluate import evaluate, evaluate_fixed
@@ -97,9 +97,9 @@ def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
         log.info(f"finished before (eval success {done.get('success_rate', float('nan')):.2f}, "
                  f"eval.json in {out}); skipped (train.force=true retrains it)")
         return done
-    cfg.train.torch_threads = build.threads(cfg.train.torch_threads, cfg.learner)  # recorded as a number
+    cfg.train.torch_threads = machine.threads(cfg.train.torch_threads, cfg.learner)  # recorded as a number
     (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
-    build.set_threads(cfg.train.torch_threads)
+    machine.set_threads(cfg.train.torch_threads)
     torch.manual_seed(cfg.seed)
     if not cfg.method.get("learns", True):
         log.info(f"{cfg.method.name} does not learn; evaluating it ({out})")
@@ -144,7 +144,7 @@ def _train(cfg: DictConfig, out: Path, log: RunLog) -> dict:
              + (f"{wall_before:.0f} s of training before" if wall_before is not None else
                 "its earlier wall time not recorded (older code): train_wall_s counts from here")
              if iteration else "started afresh")
-    warning = build.crowded(int(cfg.train.torch_threads))
+    warning = machine.crowded(int(cfg.train.torch_threads))
     if warning:
         log.warning(warning)
 

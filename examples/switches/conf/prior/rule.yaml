@@ -1,0 +1,4 @@
+# NOT a language model: Yes to the next switch that the goal names (RulePrior in switches.py).
+name: rule
+plugin: switches
+answers: soft
