@@ -32,6 +32,7 @@ nav:
   - Priors: priors.md
   - Learned skills: skills.md
   - Sweeps and clusters: sweeps.md
+  - Add your own task, prior or skills: extending.md
   - Reproducing the figures: reproduce.md
   - Design choices: design.md
   - Performance: performance.md

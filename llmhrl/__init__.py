@@ -18,3 +18,17 @@ __version__ = "0.1.0"
 from llmhrl.envs import register_all as _register_all  # noqa: E402
 
 _register_all()
+
+
+def train(overrides=(), out=None, config_dir=None) -> dict:
+    """Train one run, as ``llmhrl train <overrides>`` does; returns its evaluation (:mod:`llmhrl.api`)."""
+    from llmhrl.api import train as _train
+
+    return _train(overrides, out=out, config_dir=config_dir)
+
+
+def compose(overrides=(), config_dir=None):
+    """The config that ``llmhrl train <overrides>`` would train (:mod:`llmhrl.api`)."""
+    from llmhrl.api import compose as _compose
+
+    return _compose(overrides, config_dir=config_dir)

@@ -146,7 +146,8 @@ def unknown_setting_hint(args: list[str]) -> str | None:
     for group, options in groups.items():  # the settings of the group's other options, named by option
         for option in options:
             tree = OmegaConf.to_container(OmegaConf.load(CONF_DIR / group / f"{option}.yaml"))
-            for k in conf.leaves(tree, f"{group}.") if isinstance(tree, dict) else []:
+            tree = {k: v for k, v in tree.items() if k != "defaults"} if isinstance(tree, dict) else {}
+            for k in conf.leaves(tree, f"{group}."):
                 keys.setdefault(k, f" (with {group}={option})")
     lines = []
     for k, _ in pairs:

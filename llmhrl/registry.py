@@ -77,14 +77,20 @@ def task(name: str, entry_point: str, env: str, env_id: str | None = None) -> No
     add_task(name, entry_point, env, env_id)
 
 
+def _builtins() -> None:
+    """llmhrl's own parts, registered on first use (a fresh process, e.g. an IMPALA actor, has
+    imported none of the runner)."""
+    import llmhrl.runner.parts  # noqa: F401
+
+
 def names(kind: str) -> list[str]:
+    _builtins()
     return sorted(_MAKERS[kind])
 
 
 def get(kind: str, name: str, what: str, hint: str = "") -> Callable:
     """The maker registered as ``name``, else an error that lists the registered names."""
-    import llmhrl.runner.parts  # noqa: F401  (llmhrl's own parts)
-
+    _builtins()
     try:
         return _MAKERS[kind][name]
     except KeyError:

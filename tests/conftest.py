@@ -67,3 +67,27 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if item.get_closest_marker("xdist_group") is None:
             item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::", 1)[0]))
+
+
+@pytest.fixture
+def restore_registry():
+    """The registry, the task table and gymnasium's ids as they were before the test: a test that
+    loads a user's plugin in this process leaves no task behind for the tests after it."""
+    import gymnasium as gym
+
+    from llmhrl import envs, registry
+
+    tasks, family = dict(envs.TASKS), dict(envs._FAMILY)
+    makers = {k: dict(v) for k, v in registry._MAKERS.items()}
+    loaded, ids, modules = set(registry._LOADED), set(gym.registry), set(sys.modules)
+    yield
+    envs.TASKS.clear(), envs.TASKS.update(tasks)
+    envs._FAMILY.clear(), envs._FAMILY.update(family)
+    for kind, made in makers.items():
+        registry._MAKERS[kind].clear(), registry._MAKERS[kind].update(made)
+    registry._LOADED.clear(), registry._LOADED.update(loaded)
+    for env_id in set(gym.registry) - ids:
+        del gym.registry[env_id]
+    for name in set(sys.modules) - modules:
+        if name == "switches" or name.startswith("llmhrl_plugin_"):
+            del sys.modules[name]

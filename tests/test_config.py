@@ -117,44 +117,63 @@ def test_semantic_checks_name_the_fix():
         build.check(make_cfg("method=llmxhrl", "prior=none"))
     with pytest.raises(build.ConfigError, match="env_steps"):
         build.check(make_cfg("train.env_steps=0"))
-    # a value of the wrong type is named, not a traceback from deep in torch or numpy
-    for override, says in (("seed=abc", "seed must be a whole number >= 0, got 'abc'"),
-                           ("seed=-1", "seed must be a whole number"),
-                           ("seed=1.5", "seed must be a whole number"),
-                           ("train.env_steps=10k", "train.env_steps must be a whole number >= 1, got '10k'"),
-                           ("eval.episodes=true", "eval.episodes must be a whole number"),
+    # a value of the wrong type: Hydra's own error when it composes (the typed schemas of
+    # llmhrl/schema.py), naming the key, not a traceback from deep in torch or numpy
+    from hydra.errors import ConfigCompositionException
+
+    for override, key, says in (("seed=abc", "seed", "could not be converted to Integer"),
+                                ("seed=1.5", "seed", "could not be converted to Integer"),
+                                ("train.env_steps=10k", "train.env_steps", "could not be converted to Integer"),
+                                ("eval.episodes=true", "eval.episodes", "could not be converted to Integer"),
+                                ("learner.skill_head=maybe", "learner.skill_head", "is not a valid bool"),
+                                ("learner.lr=abc", "learner.lr", "could not be converted to Float"),
+                                ("eval.greedy=maybe", "eval.greedy", "is not a valid bool"),
+                                ("train.progress=maybe", "train.progress", "is not a valid bool"),
+                                ("method.lambda_schedule=cosine", "method.lambda_schedule", "LambdaSchedule"),
+                                ("method.lambda_schedule.start=high", "method.lambda_schedule.start", "Float"),
+                                ("method.shaping_reward=abc", "method.shaping_reward", "Float"),
+                                ("prior.yes_margin=abc", "prior.yes_margin", "Float"),
+                                ("prior=simulated prior.error_rate=x", "prior.error_rate", "Float")):
+        with pytest.raises(ConfigCompositionException) as e:
+            make_cfg(*override.split())
+        cause = str(e.value.__cause__)
+        assert says in cause and f"full_key: {key}" in cause, (override, cause)
+    # what a type cannot say: a range, a set of values, a key that the schema lacks
+    for override, says in (("seed=-1", "seed must be a whole number >= 0, got -1"),
+                           ("train.env_steps=0", "train.env_steps must be a whole number >= 1, got 0"),
                            # no final evaluation to write eval.json from: it crashed after training
                            ("eval.episodes=0", "eval.episodes must be a whole number >= 1, got 0"),
                            ("eval.batch=0", "eval.batch must be a whole number >= 1"),
                            # a learner's settings (a ZeroDivisionError, an IndexError or torch's
                            # own ValueError before)
-                           ("learner.num_envs=0", "learner.num_envs must be a whole number >= 1, got 0"),
-                           ("learner.lr=-1", r"learner.lr must be a number > 0, got -1 \(conf/learner/ppo.yaml\)"),
+                           ("learner.num_envs=0", r"learner.num_envs must be a whole number >= 1, got 0 \(conf/learner/ppo.yaml\)"),
+                           ("learner.lr=-1", r"learner.lr must be a number > 0, got -1.0 \(conf/learner/ppo.yaml\)"),
                            ("learner.gamma=1.5", r"learner.gamma must be a number in \(0, 1\]"),
-                           ("learner.skill_head=maybe", "learner.skill_head must be true or false"),
-                           # the method's schedule and the simulated prior's error rate (a TypeError
-                           # or ValueError traceback at the first decision before)
-                           ("method.lambda_schedule=cosine", "method.lambda_schedule must be a mapping"),
+                           ("learner=impala learner.rho_thresh=0", r"learner.rho_thresh must be a number > 0.*impala.yaml"),
+                           ("learner.discount=gamma", r"learner.discount must be one of smdp, decision, got 'gamma' \(smdp"),
+                           # a key that no learner reads: it was dropped, and the run trained the default
+                           ("+learner.gae_lamda=0.9", r"learner.gae_lamda is not a setting of learner; did you mean learner.gae_lambda"),
+                           # the method's schedule (a TypeError or ValueError traceback at the first
+                           # decision before)
                            ("method.lambda_schedule.kind=cosin",
                             r"method.lambda_schedule.kind must be one of linear, cosine, exponential, constant, got 'cosin'"),
-                           ("method.lambda_schedule.end_frac=2", r"end_frac must be in \[0, 1\]"),
-                           ("method.lambda_schedule.start=high", "method.lambda_schedule.start must be a number"),
-                           ("+method.lambda_schedule.stop=0", "method.lambda_schedule has no setting stop"),
-                           # the run's other settings: episodes that end at once, a string read as
-                           # true, a crash at the first checkpoint or shaped step
+                           ("method.lambda_schedule.end_frac=2", r"end_frac must be a number in \[0, 1\]"),
+                           ("+method.lambda_schedule.stop=0", "method.lambda_schedule.stop is not a setting of method.lambda_schedule"),
+                           ("method.policy=greedy", "method.policy must be one of learned, oracle, saycan"),
+                           # the run's other settings: episodes that end at once, a crash at the
+                           # first checkpoint
                            ("env.skill_budget=0", "env.skill_budget must be a whole number >= 1, got 0"),
                            ("env.max_decisions=0", "env.max_decisions must be a whole number >= 1"),
-                           ("eval.greedy=maybe", "eval.greedy must be true or false, got 'maybe'"),
-                           ("train.progress=maybe", "train.progress must be true or false"),
                            ("train.checkpoint_every=0", "train.checkpoint_every must be a whole number >= 1"),
                            ("train.checkpoint_interval_s=-1", "train.checkpoint_interval_s must be a number >= 0"),
-                           ("method.shaping_reward=abc", "method.shaping_reward must be a number, got 'abc'"),
-                           ("prior.yes_margin=abc", "prior.yes_margin must be a number >= 0"),
+                           ("prior.yes_margin=-1", r"prior.yes_margin must be a number >= 0.*conf/prior/minilm.yaml"),
                            ("logger=wandb logger.mode=foo", "logger.mode must be one of auto, offline, online, disabled"),
                            # what Hydra's message suggests for a mistyped key: an unused key, the
                            # defaults trained
                            ("+eval.evry=5", r"eval.evry is not a setting of eval; did you mean eval.every\?"),
-                           ("+train.env_step=5", "did you mean train.env_steps")):
+                           ("+train.env_step=5", "did you mean train.env_steps"),
+                           # a misspelt key in a prior's settings (+, or a user's prior file)
+                           ("prior=simulated +prior.eror_rate=0.2", "prior.eror_rate is not a setting of prior; did you mean prior.error_rate")):
         with pytest.raises(build.ConfigError, match=says):
             build.check(make_cfg(*override.split()))
     with pytest.raises(build.ConfigError, match=r"prior.mode must be per_skill .* or batched"):

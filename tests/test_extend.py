@@ -73,7 +73,7 @@ def test_the_registry_names_what_is_registered_and_a_near_name():
         registry.get("prior", "minilmm", "prior")
 
 
-def test_a_registered_prior_is_built_by_name_and_a_later_registration_replaces_it():
+def test_a_registered_prior_is_built_by_name_and_a_later_registration_replaces_it(restore_registry):
     from llmhrl.priors.simulated import SimulatedPrior
     from llmhrl.runner import build
 
@@ -90,7 +90,7 @@ def test_a_registered_prior_is_built_by_name_and_a_later_registration_replaces_i
     assert made == ["second"] and provider.error_rate == 0.5
 
 
-def test_a_plugin_file_registers_a_task(tmp_path):
+def test_a_plugin_file_registers_a_task(tmp_path, restore_registry):
     from llmhrl.envs import TASKS, task_env
 
     plugin = tmp_path / "my_plugin.py"

@@ -240,8 +240,11 @@ def test_tiny_pretraining_end_to_end_and_resume(tmp_path):
 
 
 def test_skills_learned_only_for_minigrid():
+    from llmhrl.errors import UserError
+
     cfg = make_cfg(*TINY, "env=skillhack", "task=battle", "skills=learned")
-    with pytest.raises(build.ConfigError, match="env=minigrid and env=crafter"):
+    with pytest.raises(UserError, match=r"unknown skill library 'skillhack/learned'.*registered: crafter/learned, "
+                                        r".*minigrid/learned.*\(env=skillhack has skills=planner\)"):
         build.skill_library(cfg)
 
 

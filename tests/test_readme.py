@@ -15,6 +15,7 @@ from __future__ import annotations
 import os
 import re
 import shlex
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -265,6 +266,8 @@ def _latest_dated_sweep(wd: Workdir) -> str:
 
 
 SKIPPED = ("make install", "make test")
+# a page whose commands run in a copy of a directory of the repository (its `cp -r ... && cd`)
+PAGE_FILES = {"docs/extending.md": ["examples/switches"]}
 # documented commands that must fail here, and the clear error they must fail with
 MUST_FAIL = {"robot run": "cannot open the arm's serial port /dev/ttyACM0"}
 
@@ -312,6 +315,8 @@ def workdirs(tmp_path_factory, server):
     def get(doc: str) -> Workdir:
         if doc not in made:
             made[doc] = Workdir(tmp_path_factory.mktemp(re.sub(r"\W", "_", doc)), server)
+            for src in PAGE_FILES.get(doc, ()):  # what the page's first (shell) command puts there
+                shutil.copytree(ROOT / src, made[doc].path, dirs_exist_ok=True)
         return made[doc]
 
     return get

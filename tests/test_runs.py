@@ -361,11 +361,11 @@ def test_crowded_cores_are_named_before_a_run_of_several_threads():
 
 
 def test_a_crowded_run_says_so_in_its_log(tiny_cfg, tmp_path, monkeypatch):
-    monkeypatch.setattr(build, "set_threads", lambda n: None)  # keep this test worker's threads
+    monkeypatch.setattr(machine, "set_threads", lambda n: None)  # keep this test worker's threads
     monkeypatch.setattr(machine.os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
     monkeypatch.setattr(machine.os, "cpu_count", lambda: 2)
     for used, name in ((2.0, "busy"), (0.0, "idle")):
-        monkeypatch.setattr(build, "busy_cores", lambda used=used: used)  # what others use now
+        monkeypatch.setattr(machine, "busy_cores", lambda used=used: used)  # what others use now
         train(tiny_cfg("train.torch_threads=2", "prior=simulated"), tmp_path / name)
     busy = (tmp_path / "busy" / "train.log").read_text()
     assert "WARNING" in busy and "2 torch threads on 2 cores of which other processes keep 2.0 busy" in busy
@@ -402,9 +402,17 @@ def test_evaluation_during_training_leaves_training_as_it_was(tiny_cfg, tmp_path
 
 @pytest.mark.parametrize("bad", ["eval.every=-5", "eval.every_episodes=0", "eval.every=1k"])
 def test_a_bad_evaluation_interval_is_refused_by_name(tiny_cfg, bad):
+    from hydra.errors import ConfigCompositionException
+
     from llmhrl.errors import UserError
 
-    with pytest.raises(UserError, match=bad.split("=")[0].replace(".", r"\.")):
+    key = bad.split("=")[0]
+    if bad.endswith("1k"):  # a wrong type: Hydra's error when it composes, naming the key
+        with pytest.raises(ConfigCompositionException) as e:
+            tiny_cfg(bad)
+        assert f"full_key: {key}" in str(e.value.__cause__)
+        return
+    with pytest.raises(UserError, match=key.replace(".", r"\.")):
         build.check(tiny_cfg(bad))
 
 

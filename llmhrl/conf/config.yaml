@@ -1,6 +1,8 @@
 # llmhrl: one run = env + task + method + prior + learner + logger.
 # Every group below is a menu (see `llmhrl train --help`); override any field on the command line.
 defaults:
+  # the typed schema of the run (llmhrl/schema.py): seed, train and eval are typed and checked
+  - /schema/run@_here_
   - env: minigrid
   - task: unlock_reach
   - method: llmxhrl

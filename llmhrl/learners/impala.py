@@ -31,7 +31,6 @@ import multiprocessing as mp
 import os
 import pickle
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 import torch
@@ -40,21 +39,9 @@ from torchrl.objectives.value.functional import vtrace_advantage_estimate
 
 from llmhrl import forkserver
 from llmhrl.learners.discount import transition_discount
-from llmhrl.learners.ppo import PPOConfig, PPOLearner
+from llmhrl.learners.ppo import PPOLearner
+from llmhrl.learners.settings import ImpalaConfig  # noqa: F401  (re-exported)
 from llmhrl.learners.rollout import Collector
-
-
-@dataclass
-class ImpalaConfig(PPOConfig):
-    """IMPALA hyper-parameters (conf/learner/impala.yaml documents each)."""
-
-    num_actors: int = 2
-    rho_thresh: float = 1.0
-    c_thresh: float = 1.0
-    minibatch_size: int = 64
-    normalize_advantage: bool = True
-    lr_decay: bool = True
-    discount: str = "smdp"
 
 
 class ImpalaLearner(PPOLearner):

@@ -16,7 +16,6 @@ the option's duration in primitive steps (``learner.discount=smdp``), or ``gamma
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import torch
@@ -28,30 +27,7 @@ from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value.functional import generalized_advantage_estimate
 
 from llmhrl.learners.discount import transition_discount
-
-
-@dataclass
-class PPOConfig:
-    """PPO hyper-parameters (conf/learner/ppo.yaml documents each)."""
-
-    lr: float = 3e-4
-    num_envs: int = 16
-    rollout_len: int = 32
-    epochs: int = 4
-    minibatch_size: int = 256
-    gamma: float = 0.99
-    gae_lambda: float = 0.95
-    clip_epsilon: float = 0.2
-    entropy_coeff: float = 0.01
-    critic_coeff: float = 0.5
-    max_grad_norm: float = 0.5
-    hidden: int = 256
-    embed_dim: int = 8
-    word_dim: int = 16
-    head_hidden: int = 64
-    skill_head: bool = True
-    bootstrap_truncated: bool = True
-    discount: str = "decision"
+from llmhrl.learners.settings import PPOConfig  # noqa: F401  (re-exported)
 
 
 class ObsEncoder(nn.Module):
@@ -487,7 +463,8 @@ class PPOLearner:
         # functional=False: the loss runs the modules with their own parameters (the same
         # numbers) instead of swapping a copy of them in and out on every minibatch
         self.loss = ClipPPOLoss(
-            self.actor, self.critic, clip_epsilon=cfg.clip_epsilon, entropy_coeff=cfg.entropy_coeff,
+            self.actor, self.critic, clip_epsilon=getattr(cfg, "clip_epsilon", 0.2),  # IMPALA never clips (V-trace)
+            entropy_coeff=cfg.entropy_coeff,
             critic_coeff=cfg.critic_coeff, loss_critic_type="l2", normalize_advantage=True,
             functional=False,
         )

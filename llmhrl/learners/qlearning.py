@@ -15,22 +15,11 @@ with ``R`` the option's discounted reward; ``learner.discount=decision`` puts ``
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 
 import numpy as np
 
 from llmhrl.learners.discount import option_discount
-
-
-@dataclass
-class QConfig:
-    """Hyper-parameters (conf/learner/qlearning.yaml documents each)."""
-
-    alpha: float = 0.5
-    gamma: float = 0.95
-    temperature: float = 0.1
-    state_key: str = "state"
-    discount: str = "smdp"
+from llmhrl.learners.settings import QConfig  # noqa: F401  (re-exported)
 
 
 class TabularQ:

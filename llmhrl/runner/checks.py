@@ -10,12 +10,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from llmhrl.devices import check_device
 from llmhrl.envs import TASKS
-from llmhrl.errors import UserError
-from llmhrl.learners.discount import DISCOUNTS
-
-
-class ConfigError(UserError, ValueError):
-    """A config that cannot run; the message names the problem and the fix."""
+from llmhrl.schema import ConfigError, check_node, validate
 
 
 
@@ -27,97 +22,31 @@ def _whole(cfg: DictConfig, key: str, least: int, hint: str = "", default=None) 
         raise ConfigError(f"{key} must be a whole number >= {least}, got {value!r}{hint}")
 
 
-# settings read as true/false: a string there ("maybe") is truthy in Python and silently chose one
-_FLAGS = ("train.progress", "train.force", "eval.greedy", "env.time_obs", "method.use_prior",
-          "method.learns", "skills.sample")
-
-
-def _flag(cfg: DictConfig, key: str) -> None:
-    value = OmegaConf.select(cfg, key, default=None)
-    if value is not None and not isinstance(value, bool):
-        raise ConfigError(f"{key} must be true or false, got {value!r}")
-
-
-def _number(cfg: DictConfig, key: str, least: float | None = None, hint: str = "") -> None:
-    value = OmegaConf.select(cfg, key, default=None)
-    if value is None:
-        return
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or (least is not None and value < least):
-        want = "a number" + (f" >= {least:g}" if least is not None else "")
-        raise ConfigError(f"{key} must be {want}, got {value!r}{hint}")
-
-
-def _known_sections(cfg: DictConfig) -> None:
-    """``train`` and ``eval`` hold exactly the settings of conf/config.yaml: a key added to them
-    (``+eval.evry=5``, as Hydra suggests for a mistyped one) would be read by nothing, and the
-    run would train the defaults."""
-    import difflib
-
-    from llmhrl.runner.conf import CONF_DIR
-
-    base = OmegaConf.load(Path(CONF_DIR) / "config.yaml")
-    for section in ("train", "eval"):
-        known = set(base[section])
-        for key in set(cfg.get(section) or {}) - known:
-            near = difflib.get_close_matches(key, sorted(known), n=2, cutoff=0.6)
-            raise ConfigError(f"{section}.{key} is not a setting of {section}"
-                              + (f"; did you mean {' or '.join(f'{section}.{n}' for n in near)}?" if near else "")
-                              + f" (its settings: {', '.join(sorted(known))})")
-
-
-# what each learner setting may be (conf/learner/*.yaml): a wrong value is an error that names
-# it before anything is built, not a ZeroDivisionError or IndexError from deep in collection
-_LEARNER_COUNTS = ("num_envs", "rollout_len", "epochs", "minibatch_size", "hidden", "embed_dim",
-                   "word_dim", "head_hidden", "num_actors")
-_LEARNER_POSITIVE = ("lr", "alpha", "temperature", "clip_epsilon", "max_grad_norm", "rho_thresh",
-                     "c_thresh")
-_LEARNER_NONNEGATIVE = ("entropy_coeff", "critic_coeff")
-_LEARNER_UNIT = ("gamma", "gae_lambda")  # in (0, 1]
-_LEARNER_FLAGS = ("skill_head", "bootstrap_truncated", "normalize_advantage", "lr_decay")
-
-
 def check_learner(cfg: DictConfig, section: str = "learner", where: str | None = None) -> None:
-    """The learner's settings that the config has (``section``: ``skills.pretrain.learner`` for
-    the skills' pretraining), each within what it can be."""
+    """A learner's settings where the config holds them outside ``learner`` (``section``:
+    ``skills.pretrain.learner`` for the skills' pretraining), against its schema."""
+    from llmhrl.schema import SCHEMAS, settings_of
+
     lcfg = OmegaConf.select(cfg, section)
-    where = where or f"conf/learner/{lcfg.get('name')}.yaml"
-    for key in _LEARNER_COUNTS:
-        if key in lcfg:
-            _whole(cfg, f"{section}.{key}", 1)
-    for key in (*_LEARNER_POSITIVE, *_LEARNER_NONNEGATIVE, *_LEARNER_UNIT):
-        if key not in lcfg:
-            continue
-        value = lcfg[key]
-        number = isinstance(value, (int, float)) and not isinstance(value, bool)
-        if key in _LEARNER_UNIT:
-            ok, want = number and 0 < value <= 1, "a number in (0, 1]"
-        elif key in _LEARNER_POSITIVE:
-            ok, want = number and value > 0, "a number > 0"
-        else:
-            ok, want = number and value >= 0, "a number >= 0"
-        if not ok:
-            raise ConfigError(f"{section}.{key} must be {want}, got {value!r} ({where})")
-    for key in _LEARNER_FLAGS:
-        _flag(cfg, f"{section}.{key}")
-    if "discount" in lcfg and lcfg.discount not in DISCOUNTS:
-        raise ConfigError(f"{section}.discount must be one of {', '.join(DISCOUNTS)}, got "
-                          f"{lcfg.discount!r} ({where}: smdp discounts an option of k steps by "
-                          "gamma**k, decision by gamma)")
+    schema = SCHEMAS.get(("learner", lcfg.get("name", "ppo")))
+    if schema is not None:
+        check_node(lcfg, section, schema, f" ({where or 'conf/learner/' + str(lcfg.get('name')) + '.yaml'})",
+                   settings_of("learner"))
 
 
 def check_settings(cfg: DictConfig) -> None:
-    """The run's other scalar settings, each within what it can be: a skill budget or an episode
-    length of 0 trained episodes that end at once, a string where a flag belongs chose true, and a
-    checkpoint interval of 0 or a non-numeric shaping reward crashed at the first iteration."""
-    for key in _FLAGS:
-        _flag(cfg, key)
+    """The settings of the sections that have no schema (an env's, a task's, a skill library's, a
+    language model prior's: their keys differ by option), each within what it can be: a skill
+    budget or an episode length of 0 trained episodes that end at once, and a string where a flag
+    belongs chose true."""
+    for key in ("env.time_obs", "skills.sample"):
+        value = OmegaConf.select(cfg, key, default=None)
+        if value is not None and not isinstance(value, bool):
+            raise ConfigError(f"{key} must be true or false, got {value!r}")
     _whole(cfg, "env.skill_budget", 1, " (primitive steps a skill may take)")
     _whole(cfg, "env.max_decisions", 1, " (high-level decisions per episode)")
     if OmegaConf.select(cfg, "task.max_decisions", default=None) is not None:
         _whole(cfg, "task.max_decisions", 1, " (high-level decisions per episode)")
-    _whole(cfg, "train.checkpoint_every", 1, " (iterations between checkpoints)", 5)
-    _number(cfg, "train.checkpoint_interval_s", 0, " (seconds between checkpoints; 0: every checkpoint_every)")
-    _number(cfg, "method.shaping_reward", None, f" (conf/method/{cfg.method.name}.yaml)")
     if cfg.method.use_prior:
         from llmhrl.priors.llm import PROMPT_MODES
 
@@ -125,54 +54,10 @@ def check_settings(cfg: DictConfig) -> None:
         if mode is not None and mode not in PROMPT_MODES:
             raise ConfigError(f"prior.mode must be per_skill (one question per skill, the paper's) or "
                               f"batched (one request per decision), got {mode!r}")
-        if cfg.prior.name == "minilm":
-            _whole(cfg, "prior.done_rank", 1, " (conf/prior/minilm.yaml)")
-            _number(cfg, "prior.constraint_threshold", None, " (conf/prior/minilm.yaml)")
-            _number(cfg, "prior.yes_margin", 0, " (conf/prior/minilm.yaml)")
-    if OmegaConf.select(cfg, "logger.name", default=None) == "wandb":
-        from llmhrl.runner.loggers import WANDB_MODES
-
-        mode = OmegaConf.select(cfg, "logger.mode", default="auto")
-        if mode not in WANDB_MODES:
-            raise ConfigError(f"logger.mode must be one of {', '.join(WANDB_MODES)}, got {mode!r}")
     if OmegaConf.select(cfg, "skills.name", default="planner") == "learned":
         escape = OmegaConf.select(cfg, "skills.escape", default=None)
         if escape is not None:
             _whole(cfg, "skills.escape", 1, " (returns to a pose before the skill samples hotter; null: off)")
-
-
-def check_method(cfg: DictConfig) -> None:
-    """The method's lambda schedule, and the simulated prior's error rate, within what they can be
-    (they were first read at the first decision, with a traceback)."""
-    from llmhrl.learners.schedules import LAMBDA_KINDS
-
-    sched = cfg.method.get("lambda_schedule")
-    where = f"(conf/method/{cfg.method.name}.yaml)"
-    if not isinstance(sched, DictConfig):
-        raise ConfigError(f"method.lambda_schedule must be a mapping (kind, start, end, end_frac), got "
-                          f"{sched!r}: set its kind with method.lambda_schedule.kind=..., one of "
-                          f"{', '.join(LAMBDA_KINDS)} {where}")
-    unknown = sorted(set(sched) - {"kind", "start", "end", "end_frac"})
-    if unknown:
-        raise ConfigError(f"method.lambda_schedule has no setting {', '.join(unknown)}; its settings are "
-                          f"kind, start, end, end_frac {where}")
-    if sched.get("kind", "linear") not in LAMBDA_KINDS:
-        raise ConfigError(f"method.lambda_schedule.kind must be one of {', '.join(LAMBDA_KINDS)}, got "
-                          f"{sched.kind!r} {where}")
-    for key in ("start", "end", "end_frac"):
-        value = sched.get(key)
-        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))):
-            raise ConfigError(f"method.lambda_schedule.{key} must be a number, got {value!r} {where}")
-    if not 0 <= float(sched.get("end_frac", 0.8)) <= 1:
-        raise ConfigError(f"method.lambda_schedule.end_frac must be in [0, 1] (the fraction of the budget "
-                          f"at which lambda reaches its end), got {sched.end_frac} {where}")
-    if cfg.method.use_prior and cfg.prior.name == "simulated":
-        from llmhrl.priors.simulated import check_error_rate
-
-        try:
-            check_error_rate(cfg.prior.get("error_rate"))
-        except ValueError as e:
-            raise ConfigError(str(e)) from None
 
 
 def check_task(cfg: DictConfig) -> None:
@@ -192,16 +77,8 @@ def check_task(cfg: DictConfig) -> None:
 
 
 def check(cfg: DictConfig) -> None:
-    _known_sections(cfg)
-    _whole(cfg, "seed", 0)
-    _whole(cfg, "eval.episodes", 1, " (the final evaluation's layouts: its eval.json is what marks "
-           "a run finished)")
-    _whole(cfg, "eval.batch", 1, " (episodes evaluated side by side)", 16)
-    _whole(cfg, "eval.every", 0, " (primitive steps between evaluations during training; 0: none)", 0)
-    _whole(cfg, "eval.every_episodes", 1, "", 20)
+    validate(cfg)  # every section with a schema: unknown keys, ranges (Hydra checked the types)
     check_task(cfg)
-    check_learner(cfg)
-    check_method(cfg)
     check_settings(cfg)
     if cfg.learner.name == "qlearning":
         _whole(cfg, "train.episodes", 1, ": learner=qlearning is budgeted in episodes; the uArm "
@@ -212,8 +89,6 @@ def check(cfg: DictConfig) -> None:
         check_device(OmegaConf.select(cfg, "train.device", default="auto"), "train.device")
     except ValueError as e:
         raise ConfigError(str(e)) from None
-    if cfg.method.get("policy", "learned") not in ("learned", "oracle", "saycan"):
-        raise ConfigError(f"method.policy must be learned, oracle or saycan, got {cfg.method.policy!r}")
     if cfg.method.use_prior and cfg.prior.name == "none":
         raise ConfigError(f"method={cfg.method.name} needs a prior; pass e.g. prior=minilm or prior=simulated")
     if cfg.method.use_prior:

@@ -34,3 +34,13 @@ def task_skills_settings(cfg) -> tuple[str, dict] | None:
 
     return (f"conf/_task_skills/{path.name}",
             {k: OmegaConf.select(cfg, k) for k in leaves(yaml.safe_load(path.read_text()) or {})})
+
+
+def _register_schemas() -> None:
+    """The typed configs (:mod:`llmhrl.schema`) in Hydra's ConfigStore, before anything composes."""
+    from llmhrl import schema
+
+    schema.register()
+
+
+_register_schemas()

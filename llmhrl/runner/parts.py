@@ -10,7 +10,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from llmhrl import registry
 from llmhrl.priors.base import PriorProvider
-from llmhrl.runner.checks import ConfigError, _shipped_file, _skill_text_style, check_prior_access
+from llmhrl.runner.checks import ConfigError, _shipped_file, _skill_text_style, check_learner, check_prior_access
 
 
 # --- skill libraries: registry.skills(env, library) ------------------------------------------
@@ -164,22 +164,16 @@ for _name in ("openai", "litellm", "local", "replay"):  # one provider over lite
 # --- learners: registry.learner(name) ----------------------------------------------------------
 
 def _torch_learner(conf_path: str, cls_path: str):
-    """The maker of a learner whose settings are a dataclass: every key of ``cfg.learner`` must be
-    one of its fields (a misspelt key was dropped, and the run trained the default)."""
+    """The maker of a learner whose settings are a dataclass: ``cfg.learner`` is checked against
+    its schema first (a misspelt key was once dropped, and the run trained the default)."""
     def make(cfg: DictConfig, env, device):
-        import difflib
         import importlib
 
+        check_learner(cfg)
         mod = importlib.import_module(conf_path)
         conf_name, cls_name = cls_path.split(":")
         conf_cls, cls = getattr(mod, conf_name), getattr(mod, cls_name)
         names = {f.name for f in fields(conf_cls)}
-        unknown = sorted(set(cfg.learner) - names - {"name", "plugin"})
-        if unknown:
-            near = difflib.get_close_matches(unknown[0], sorted(names), n=1, cutoff=0.6)
-            raise ConfigError(f"learner.{unknown[0]} is not a setting of learner={cfg.learner.name}"
-                              + (f"; did you mean learner.{near[0]}?" if near else "")
-                              + f" (its settings: {', '.join(sorted(names))})")
         lcfg = conf_cls(**{k: v for k, v in cfg.learner.items() if k in names})
         return cls(env.observation_spec(), env.n_actions, lcfg, env.skill_tokens(), env.vocab_size,
                    device=device)

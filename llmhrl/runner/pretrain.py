@@ -2,7 +2,7 @@
 
 ``llmhrl skills pretrain env=minigrid`` trains one policy per skill type
 (:data:`llmhrl.skills.learned.SKILL_TYPES`) with the high-level PPO learner's code (TorchRL's
-``ClipPPOLoss``, GAE, the same collector) on :class:`~llmhrl.skills.learned.SubtaskEnv`
+``ClipPPOLoss``, GAE, the same collector) on :class:`~llmhrl.skills.subtasks.SubtaskEnv`
 episodes, and writes for each type into ``skills.pretrain.out/<type>/``:
 
 - ``metrics.jsonl`` (one line per iteration) and ``checkpoint.pt`` (an interrupted pretraining
@@ -40,7 +40,8 @@ from llmhrl.runner.progress import Progress
 from llmhrl.runner.rundir import clash_text, config_clash, trim_metrics
 from llmhrl.runner.train import restore, save_checkpoint
 from llmhrl.skills.base import SkillStatus, run_skill
-from llmhrl.skills.learned import SKILL_TYPES, FrozenPolicy, SubtaskEnv, obs_spec, skill_types
+from llmhrl.skills.learned import SKILL_TYPES, FrozenPolicy, obs_spec, skill_types
+from llmhrl.skills.subtasks import SubtaskEnv
 
 EVAL_SEED_BASE = 7_000_000  # evaluation episodes never start where training episodes did
 

@@ -25,7 +25,8 @@ from crafter import objects as crafter_objects
 
 from llmhrl.skills.base import Skill, SkillLibrary, SkillStatus, run_skill
 from llmhrl.skills.crafter import ACTIONS, MOVES, CrafterSkill, _grid, crafter_skills
-from llmhrl.skills.learned import FrozenPolicy, LoopEscape, SubtaskEpisodes, load_policies
+from llmhrl.skills.learned import FrozenPolicy, LoopEscape, load_policies
+from llmhrl.skills.subtasks import SubtaskEpisodes
 
 MOVE_ACTIONS = (ACTIONS["move_left"], ACTIONS["move_right"], ACTIONS["move_up"], ACTIONS["move_down"])
 

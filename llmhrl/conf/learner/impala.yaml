@@ -1,5 +1,8 @@
 # IMPALA-style learner on TorchRL (paper Sec. 4.2): asynchronous actor processes, V-trace.
 # The network is PPO's (same fields); each actor runs num_envs option envs.
+defaults:
+  - /schema/learner/impala@_here_   # the typed schema (llmhrl/schema.py)
+  - _self_
 name: impala
 lr: 0.0005            # Adam learning rate
 num_actors: 2         # actor processes; the policy lag is num_actors - 1 updates

@@ -1,4 +1,7 @@
 # PPO on TorchRL for the high-level policy (paper Sec. 4.1).
+defaults:
+  - /schema/learner/ppo@_here_   # the typed schema (llmhrl/schema.py)
+  - _self_
 name: ppo
 lr: 0.0003            # Adam learning rate
 num_envs: 16          # option environments stepped in lockstep

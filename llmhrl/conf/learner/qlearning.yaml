@@ -1,4 +1,7 @@
 # Tabular Q-learning over skills (paper Sec. 4.4), budgeted in episodes (train.episodes).
+defaults:
+  - /schema/learner/qlearning@_here_   # the typed schema (llmhrl/schema.py)
+  - _self_
 name: qlearning
 alpha: 0.5            # learning rate of the table
 gamma: 0.95           # per primitive step (discount: smdp) or per decision (discount: decision)

@@ -1,2 +1,5 @@
 # metrics.jsonl only.
+defaults:
+  - /schema/logger/jsonl@_here_
+  - _self_
 name: jsonl

@@ -1,4 +1,7 @@
 # LLMxHRL (paper Sec. 3.2): a ~ Categorical(pi(s) + lambda * p_CS), lambda annealed to 0.
+defaults:
+  - /schema/method@_here_   # the typed schema (llmhrl/schema.py)
+  - _self_
 name: llmxhrl
 use_prior: true
 learns: true          # trains a high-level policy (oracle and saycan do not)

@@ -1,5 +1,8 @@
 # Oracle: no learning. A state machine issues the right sub-task at every decision (the upper
 # bound; on KeyCorridor v1 it reads the doors to avoid from the goal text). Evaluated only.
+defaults:
+  - /schema/method@_here_   # the typed schema (llmhrl/schema.py)
+  - _self_
 name: oracle
 use_prior: false
 learns: false

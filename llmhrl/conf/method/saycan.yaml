@@ -1,5 +1,8 @@
 # SayCan without affordances: no learning; at every decision the skill the prior likes best
 # (ties broken at random), so it needs the prior provider at deployment. Evaluated only.
+defaults:
+  - /schema/method@_here_   # the typed schema (llmhrl/schema.py)
+  - _self_
 name: saycan
 use_prior: true
 learns: false

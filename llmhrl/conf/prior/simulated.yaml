@@ -1,4 +1,7 @@
 # NOT a language model: the task's oracle plan, each yes/no answer flipped with error_rate.
+defaults:
+  - /schema/prior/simulated@_here_   # the typed schema (llmhrl/schema.py)
+  - _self_
 name: simulated
 error_rate: 0.1
 seed: 0
