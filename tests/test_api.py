@@ -51,7 +51,7 @@ def test_the_api_composes_a_users_config_dir_and_trains_into_out(tmp_path, monke
     shutil.copytree(ROOT / "examples" / "switches", user)
     monkeypatch.chdir(user)  # the plugin module beside the configs, as on the command line
     cfg = llmhrl.compose(["env=switches", "task=switches", "prior=rule"], config_dir="conf")
-    assert (cfg.env.name, cfg.task.env_steps, cfg.prior.name) == ("switches", 20000, "rule")
+    assert (cfg.env.name, cfg.task.env_steps, cfg.prior.name) == ("switches", 100000, "rule")
     result = llmhrl.train(["env=switches", "task=switches", "method=llmxhrl", "prior=rule", *TINY],
                           out=tmp_path / "mine", config_dir="conf")
     assert result["task"] == "switches" and (tmp_path / "mine" / "eval.json").exists()

@@ -56,7 +56,7 @@ def test_a_users_preset_sweeps_with_multirun(example):
     r = _llmhrl(example, "results", "multirun/switches", "--out", "results")
     assert r.returncode == 0, r.stderr[-3000:]
     page = (example / "results" / "switches.md").read_text()
-    assert "rule" in page and "vanilla" in page
+    assert "rule" in page and "vanilla" in page and "nor `rule`, by its runs' records" in page  # not an LLM
 
 
 def test_a_plugin_that_cannot_be_imported_is_named_with_the_fix(example):

@@ -63,9 +63,13 @@ def results_page(sweep, out: Path, command: str, made_by: str | None = None, acc
     if made_by:
         lines += [f"The sweep was made by `{made_by}`.", ""]
     priors = sorted({str(r["prior"]) for r in runs if r["prior"]})
+    # a prior its runs record as no language model (a user's rule prior too), or one of llmhrl's two
+    others = sorted({str(r["prior"]) for r in runs if r["prior"] and r["eval"].get("train_prior_is_language_model") is False
+                     and not str(r["prior"]).startswith(("minilm", "simulated"))})
     lines += ["Priors: " + (", ".join(f"`{p}`" for p in priors) or "none") +
               ". `minilm` and `simulated(...)` are not language models: a goal parser over sentence "
-              "embeddings and the task's oracle with flipped answers.", ""]
+              "embeddings and the task's oracle with flipped answers"
+              + (f"; nor {', '.join(f'`{p}`' for p in others)}, by its runs' records" if others else "") + ".", ""]
     for p in sorted(written):
         rel = p.relative_to(out)
         if p.suffix == ".png":
