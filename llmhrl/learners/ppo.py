@@ -167,11 +167,10 @@ class _LookupIndexAdd(torch.autograd.Function):
     def backward(ctx, grad: torch.Tensor):
         (x,) = ctx.saved_tensors
         d = grad.shape[-1]
-        # on one thread: accumulating into a table of a few rows is 5-10x slower on two threads
-        # (measured with torch 2.13: 0.67 ms against 3.5 ms for 43k rows of 8 into 11), and
-        # its sum order is then fixed (row by row, in index order); index_put_ with accumulate
-        # gives the same sums as index_add_ (tested), in 0.64 ms against 0.99 ms for 43k rows
-        # of 8 into 198
+        # on one thread: accumulating into a table of a few rows is several times slower on two
+        # threads, and on one its sum order is fixed (row by row, in index order); index_put_
+        # with accumulate gives the same sums as index_add_ (tested), faster (docs/performance.md,
+        # "The embedding tables' backward")
         threads = torch.get_num_threads()
         torch.set_num_threads(1)
         try:
@@ -540,7 +539,7 @@ class PPOLearner:
         the autograd graph being the same, the same gradients bit for bit (tested against
         :meth:`loss_td`, with ``dedupe`` off). ``ClipPPOLoss`` also clones and re-wraps the
         minibatch, builds a ``Categorical`` with its argument checks, and logs ratios and the
-        explained variance on every call; per minibatch that was about 1 ms of 14. With
+        explained variance on every call, a cost of its own per minibatch (docs/performance.md). With
         ``dedupe`` (the default) the networks run once per distinct observation of the
         minibatch: the same terms and gradients up to float summation order."""
         obs = [mb[k] for k in self.obs_keys]
