@@ -152,6 +152,109 @@ class SimulatedPriorSchema:
     answers: str = "soft"
 
 
+# --- env, task, skills: llmhrl's own options (a user's have no schema) --------------------------
+
+@dataclass
+class EnvSchema:
+    name: str = MISSING
+    skill_budget: int = setting(64, "count", hint=" (primitive steps a skill may take)")
+    max_decisions: int = setting(24, "count", hint=" (high-level decisions per episode)")
+    time_obs: bool = setting(False, "flag")
+    game: Any = None       # the task classes' keyword arguments (they differ by env)
+    robot: Any = None      # uArm: the arm's serial port and poses
+    prompt: Any = None     # the question an LLM prior is asked (llmhrl/priors/prompts.py)
+
+
+@dataclass
+class TaskSchema:
+    name: str = MISSING
+    env: str = MISSING
+    env_steps: Optional[int] = setting(None, "count", hint=" (the task's budget in primitive steps)")
+    episodes: Optional[int] = setting(None, "count", hint=" (learner=qlearning's budget)")
+    max_decisions: Optional[int] = setting(None, "count", hint=" (high-level decisions per episode)")
+
+
+@dataclass
+class PlannerSkillsSchema:
+    name: str = "planner"
+
+
+@dataclass
+class LearnedSkillsSchema:
+    name: str = "learned"
+    weights: Optional[str] = None
+    sample: bool = setting(True, "flag")
+    escape: Optional[int] = setting(1, "count", hint=" (returns to a pose before the skill samples hotter; "
+                                                     "null: off)")
+    fight: bool = setting(True, "flag")
+    pretrain: Any = None   # llmhrl skills pretrain (checked by llmhrl/runner/pretrain.py)
+
+
+# --- the language-model priors ---------------------------------------------------------------------
+
+@dataclass
+class LLMPriorSchema:
+    """conf/prior/_llm.yaml: the providers over HTTP (openai, litellm, local) and their replay."""
+
+    name: str = MISSING
+    model: Optional[str] = None
+    api_base: Optional[str] = None
+    api_key_env: Optional[str] = None
+    file: Optional[str] = None   # replay: the recorded answers
+    mode: str = setting("per_skill", ("per_skill", "batched"),
+                        hint="per_skill: one question per skill, the paper's; batched: one request per decision")
+    soft: bool = setting(False, "flag")
+    temperature: float = setting(0.0, "nonneg")
+    max_tokens: int = setting(3, "count")
+    batched_max_tokens: int = setting(512, "count")
+    timeout: float = setting(30.0, "positive", hint=" (seconds per request)")
+    retries: int = setting(4, "index")
+    backoff: float = setting(1.0, "nonneg")
+    max_backoff: float = setting(30.0, "nonneg")
+    on_failure: str = setting("stop", ("stop", "skip"))
+    unparsed_value: float = 0.0
+    concurrency: int = setting(4, "count")
+    cache: bool = setting(True, "flag")
+    cache_dir: Optional[str] = None
+    cache_size_gb: float = setting(2.0, "positive")
+    preflight: bool = setting(True, "flag")
+    verbose: bool = setting(False, "flag")
+    answers: str = "soft"
+
+
+@dataclass
+class SmolLMPriorSchema:
+    name: str = "smollm"
+    path: Optional[str] = None
+    device: str = "auto"
+    dtype: str = "float32"
+    threads: Optional[int] = setting(None, "count")
+    batch_size: int = setting(64, "count")
+    soft: bool = setting(True, "flag")
+    calibrate: bool = setting(False, "flag")
+    skill_text: Optional[str] = None
+    cache: bool = setting(True, "flag")
+    cache_dir: Optional[str] = None
+    cache_size_gb: float = setting(2.0, "positive")
+    shipped: Any = True    # true, false, or a file of `llmhrl prior export`
+    answers: str = "soft"
+
+
+@dataclass
+class HFPriorSchema:
+    name: str = "hf"
+    path: str = MISSING
+    soft: bool = setting(False, "flag")
+    batch_size: int = setting(16, "count")
+    max_length: int = setting(2048, "count")
+    answers: str = "soft"
+
+
+ENVS = ("minigrid", "crafter", "skillhack", "uarm")
+TASK_NAMES = ("unlock_reach", "key_corridor_v0", "key_corridor_v1", "battle", "frozen_lava_cross",
+              "make_wood_pickaxe", "get_stone", "make_stone_pickaxe", "desk_cleanup", "swap_blocks")
+
+
 # (section, option) -> schema; option None: every option of the section
 SCHEMAS: dict[tuple[str, str | None], type] = {
     ("method", None): MethodSchema,
@@ -163,6 +266,13 @@ SCHEMAS: dict[tuple[str, str | None], type] = {
     ("prior", "none"): NoPriorSchema,
     ("prior", "minilm"): MinilmPriorSchema,
     ("prior", "simulated"): SimulatedPriorSchema,
+    **{("prior", p): LLMPriorSchema for p in ("openai", "litellm", "local", "replay")},
+    ("prior", "smollm"): SmolLMPriorSchema,
+    ("prior", "hf"): HFPriorSchema,
+    **{("env", e): EnvSchema for e in ENVS},
+    **{("task", t): TaskSchema for t in TASK_NAMES},
+    ("skills", "planner"): PlannerSkillsSchema,
+    ("skills", "learned"): LearnedSkillsSchema,
 }
 
 

@@ -133,7 +133,10 @@ def test_semantic_checks_name_the_fix():
                                 ("method.lambda_schedule.start=high", "method.lambda_schedule.start", "Float"),
                                 ("method.shaping_reward=abc", "method.shaping_reward", "Float"),
                                 ("prior.yes_margin=abc", "prior.yes_margin", "Float"),
-                                ("prior=simulated prior.error_rate=x", "prior.error_rate", "Float")):
+                                ("prior=simulated prior.error_rate=x", "prior.error_rate", "Float"),
+                                ("env.time_obs=maybe", "env.time_obs", "is not a valid bool"),
+                                ("prior=local prior.timeout=soon", "prior.timeout", "Float"),
+                                ("prior=smollm prior.batch_size=all", "prior.batch_size", "Integer")):
         with pytest.raises(ConfigCompositionException) as e:
             make_cfg(*override.split())
         cause = str(e.value.__cause__)
@@ -173,10 +176,13 @@ def test_semantic_checks_name_the_fix():
                            ("+eval.evry=5", r"eval.evry is not a setting of eval; did you mean eval.every\?"),
                            ("+train.env_step=5", "did you mean train.env_steps"),
                            # a misspelt key in a prior's settings (+, or a user's prior file)
-                           ("prior=simulated +prior.eror_rate=0.2", "prior.eror_rate is not a setting of prior; did you mean prior.error_rate")):
+                           ("prior=simulated +prior.eror_rate=0.2", "prior.eror_rate is not a setting of prior; did you mean prior.error_rate"),
+                           ("prior=openai +prior.modle=gpt-4o", "prior.modle is not a setting of prior; did you mean prior.mode or prior.model"),
+                           ("+task.env_step=5", "task.env_step is not a setting of task; did you mean task.env_steps"),
+                           ("prior=local prior.model=m prior.preflight=false prior.retries=-1", "prior.retries must be a whole number >= 0")):
         with pytest.raises(build.ConfigError, match=says):
             build.check(make_cfg(*override.split()))
-    with pytest.raises(build.ConfigError, match=r"prior.mode must be per_skill .* or batched"):
+    with pytest.raises(build.ConfigError, match=r"prior.mode must be one of per_skill, batched, got 'foo'"):
         build.check(make_cfg("prior=local", "prior.model=m", "prior.preflight=false", "prior.mode=foo"))
     with pytest.raises(build.ConfigError, match=r"skills.escape must be a whole number >= 1, got -1"):
         build.check(make_cfg("skills=learned", "skills.escape=-1"))

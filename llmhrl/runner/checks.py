@@ -34,32 +34,6 @@ def check_learner(cfg: DictConfig, section: str = "learner", where: str | None =
                    settings_of("learner"))
 
 
-def check_settings(cfg: DictConfig) -> None:
-    """The settings of the sections that have no schema (an env's, a task's, a skill library's, a
-    language model prior's: their keys differ by option), each within what it can be: a skill
-    budget or an episode length of 0 trained episodes that end at once, and a string where a flag
-    belongs chose true."""
-    for key in ("env.time_obs", "skills.sample"):
-        value = OmegaConf.select(cfg, key, default=None)
-        if value is not None and not isinstance(value, bool):
-            raise ConfigError(f"{key} must be true or false, got {value!r}")
-    _whole(cfg, "env.skill_budget", 1, " (primitive steps a skill may take)")
-    _whole(cfg, "env.max_decisions", 1, " (high-level decisions per episode)")
-    if OmegaConf.select(cfg, "task.max_decisions", default=None) is not None:
-        _whole(cfg, "task.max_decisions", 1, " (high-level decisions per episode)")
-    if cfg.method.use_prior:
-        from llmhrl.priors.llm import PROMPT_MODES
-
-        mode = OmegaConf.select(cfg, "prior.mode", default=None)
-        if mode is not None and mode not in PROMPT_MODES:
-            raise ConfigError(f"prior.mode must be per_skill (one question per skill, the paper's) or "
-                              f"batched (one request per decision), got {mode!r}")
-    if OmegaConf.select(cfg, "skills.name", default="planner") == "learned":
-        escape = OmegaConf.select(cfg, "skills.escape", default=None)
-        if escape is not None:
-            _whole(cfg, "skills.escape", 1, " (returns to a pose before the skill samples hotter; null: off)")
-
-
 def check_task(cfg: DictConfig) -> None:
     """The task exists and belongs to the config's env (``task=make_stone_pickaxe`` alone would
     otherwise pair Crafter's task with the default env's skills). A plugin that the config names
@@ -79,7 +53,6 @@ def check_task(cfg: DictConfig) -> None:
 def check(cfg: DictConfig) -> None:
     validate(cfg)  # every section with a schema: unknown keys, ranges (Hydra checked the types)
     check_task(cfg)
-    check_settings(cfg)
     if cfg.learner.name == "qlearning":
         _whole(cfg, "train.episodes", 1, ": learner=qlearning is budgeted in episodes; the uArm "
                "tasks set it, e.g. task=swap_blocks")

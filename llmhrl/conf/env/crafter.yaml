@@ -1,5 +1,8 @@
 # Crafter 1.8.3, the paper's easier variant (Sec. 4.3: "slowing down health degradation and
 # having fewer dangers to fight"), stepped without rendering; planner skills over the map.
+defaults:
+  - /schema/env/crafter@_here_   # the typed schema (llmhrl/schema.py)
+  - _self_
 name: crafter
 skill_budget: 120     # primitive steps a skill may take before it reports "budget"
 max_decisions: 40     # high-level decisions per episode before truncation

@@ -1,5 +1,8 @@
 # SkillHack on MiniHack (paper Sec. 4.2): NetHack levels, the paper's eleven skills played as
 # NetHack commands, l_traj in the game's words ("picked up a silver saber, wield a silver saber").
+defaults:
+  - /schema/env/skillhack@_here_   # the typed schema (llmhrl/schema.py)
+  - _self_
 name: skillhack
 skill_budget: 40      # keystrokes a skill may take before it reports "budget"
 max_decisions: 12     # high-level decisions per episode before truncation

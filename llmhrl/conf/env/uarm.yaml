@@ -1,5 +1,8 @@
 # The uArm Swift Pro block tasks (paper Sec. 4.4), simulated; the same skills drive the real
 # arm (llmhrl robot run, conf/robot/uarm.yaml).
+defaults:
+  - /schema/env/uarm@_here_   # the typed schema (llmhrl/schema.py)
+  - _self_
 name: uarm
 skill_budget: 4       # primitive arm motions a skill may take
 max_decisions: 20     # high-level decisions per episode before truncation

@@ -1,5 +1,8 @@
 # A causal language model in a local directory, through transformers: P(Yes) against P(No)
 # from the next-token logits, in batches. prior.path=/path/to/model (no download at run time).
+defaults:
+  - /schema/prior/hf@_here_   # the typed schema (llmhrl/schema.py)
+  - _self_
 name: hf
 path: ???
 soft: false              # F = P(yes) / (P(yes) + P(no)); else F = 1 if P(yes) > P(no)

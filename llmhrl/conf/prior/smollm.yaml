@@ -2,6 +2,9 @@
 # read by transformers; never downloaded. F = P(" Yes") / (P(" Yes") + P(" No")) after "Answer:".
 #   llmhrl train prior=smollm                         the shipped model
 #   llmhrl train prior=smollm prior.path=model.gguf   any local GGUF file or transformers model dir
+defaults:
+  - /schema/prior/smollm@_here_   # the typed schema (llmhrl/schema.py)
+  - _self_
 name: smollm
 path: null             # null: the wheel's SmolLM2-135M-Instruct.Q4_1.gguf
 device: auto           # auto: a GPU where torch sees one | cpu | cuda

@@ -2,6 +2,9 @@
 # OpenDoor, UnlockDoor, OpenBox, conditioned on the object type and color (llmhrl/skills/learned.py);
 # Crafter: the pickaxe chain's five skills (llmhrl/skills/learned_crafter.py). Same descriptions,
 # preconditions and completion tests as the planner skills they replace.
+defaults:
+  - /schema/skills/learned@_here_   # the typed schema (llmhrl/schema.py)
+  - _self_
 name: learned
 weights: null        # directory of <type>.npz/.json; null: the weights shipped in llmhrl/skills/weights/<env>
 sample: true         # sample primitive actions from the policy (argmax can loop forever)

@@ -1,4 +1,7 @@
 # KeyCorridor v1: closed rooms, defective keys named only by the goal's "avoid ..." list.
+defaults:
+  - /schema/task/key_corridor_v1@_here_
+  - _self_
 name: key_corridor_v1
 env: minigrid
 env_steps: 1200000
