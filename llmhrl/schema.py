@@ -24,6 +24,8 @@ from typing import Any, Optional
 
 from omegaconf import MISSING, DictConfig, OmegaConf
 
+from llmhrl.envs import TASKS as _builtin_tasks
+from llmhrl.envs import task_env
 from llmhrl.errors import UserError
 from llmhrl.learners.schedules import LAMBDA_KINDS
 from llmhrl.learners.settings import ImpalaConfig, PPOConfig, QConfig, setting
@@ -250,9 +252,9 @@ class HFPriorSchema:
     answers: str = "soft"
 
 
-ENVS = ("minigrid", "crafter", "skillhack", "uarm")
-TASK_NAMES = ("unlock_reach", "key_corridor_v0", "key_corridor_v1", "battle", "frozen_lava_cross",
-              "make_wood_pickaxe", "get_stone", "make_stone_pickaxe", "desk_cleanup", "swap_blocks")
+# llmhrl's own tasks and env families (a task added to llmhrl/envs gets its schema by being there)
+TASK_NAMES = tuple(_builtin_tasks)
+ENVS = tuple(sorted({task_env(t) for t in TASK_NAMES}))
 
 
 # (section, option) -> schema; option None: every option of the section
