@@ -199,7 +199,7 @@ class LLMPriorSchema:
     """conf/prior/_llm.yaml: the providers over HTTP (openai, litellm, local) and their replay."""
 
     name: str = MISSING
-    model: Optional[str] = None
+    model: Optional[str] = MISSING   # openai names one; local and litellm ask for it (???)
     api_base: Optional[str] = None
     api_key_env: Optional[str] = None
     file: Optional[str] = None   # replay: the recorded answers

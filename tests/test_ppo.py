@@ -84,7 +84,8 @@ def test_lambda_schedule():
 def test_skill_head_equals_its_explicit_formula():
     """The factorized skill head computes tanh(W_s h + W_k skill + W_m m) with the word matches
     m[b,a,t,l] = <skill[a,t], goal[b,l]> / sqrt(d), for every state b and skill a."""
-    from llmhrl.learners.ppo import PolicyNet, PPOConfig
+    from llmhrl.learners.actor_critic import PolicyNet
+    from llmhrl.learners.ppo import PPOConfig
 
     torch.manual_seed(0)
     cfg = PPOConfig(hidden=32, head_hidden=16, word_dim=8)
@@ -111,7 +112,7 @@ def test_skill_head_equals_its_explicit_formula():
 
 
 def test_distinct_rows_finds_every_row_even_on_a_hash_collision(monkeypatch):
-    from llmhrl.learners import ppo
+    from llmhrl.learners import actor_critic as ppo
 
     x = torch.tensor([[1, 2, 3], [4, 5, 6], [1, 2, 3], [0, 0, 0], [4, 5, 6]])
     rows, which = ppo.distinct_rows(x)
@@ -127,7 +128,7 @@ def test_distinct_rows_finds_every_row_even_on_a_hash_collision(monkeypatch):
 def test_grid_cells_in_one_combined_table_give_the_per_channel_sum():
     """A cell is t0[type] + t1[color] + t2[state]; looked up in the table of their combinations
     it has the same value bit for bit, and the tables get the same gradient."""
-    from llmhrl.learners.ppo import ObsEncoder
+    from llmhrl.learners.actor_critic import ObsEncoder
 
     torch.manual_seed(0)
     enc = ObsEncoder({"image": ((5, 5, 3), (11, 6, 3))}, embed_dim=8)
@@ -152,7 +153,8 @@ def test_trunk_multiplies_only_the_inputs_that_differ_between_rows():
     the batch shares (walls, padding) as one vector added to the bias: the same layer up to float
     summation order, with the same gradients; a batch without shared inputs, or not flat, takes
     the plain layer."""
-    from llmhrl.learners.ppo import PPOConfig, Trunk
+    from llmhrl.learners.actor_critic import Trunk
+    from llmhrl.learners.ppo import PPOConfig
 
     torch.manual_seed(0)
     spec = {"image": ((5, 5, 3), (11, 6, 3)), "goal_tokens": ((6,), 20), "last_skills": ((2,), 9)}
@@ -232,7 +234,7 @@ def test_direct_module_calls_equal_the_tensordict_modules_the_loss_runs(tiny_cfg
 
 
 def test_tanh_linear_backward_is_the_gradient():
-    from llmhrl.learners.ppo import _TanhLinear1
+    from llmhrl.learners.actor_critic import _TanhLinear1
 
     gen = torch.Generator().manual_seed(0)
     per_goal = torch.randn(3, 2, 5, dtype=torch.float64, generator=gen, requires_grad=True)
@@ -273,7 +275,7 @@ def test_train_device_setting(tiny_cfg):
 
 
 def test_fast_embedding_backward_sums_like_index_add():
-    from llmhrl.learners.ppo import FastEmbedding
+    from llmhrl.learners.actor_critic import FastEmbedding
 
     torch.manual_seed(0)
     emb = FastEmbedding(198, 8)
@@ -288,7 +290,8 @@ def test_goal_cache_gives_the_uncached_logits_and_empties_when_parameters_change
     """Collection keeps each goal's part of the skill head between steps: the same logits bit for
     bit as computing it anew, whichever other goals a batch holds; an optimizer step or a loaded
     state empties the cache, so a changed policy is never scored with a stale part."""
-    from llmhrl.learners.ppo import PolicyNet, PPOConfig
+    from llmhrl.learners.actor_critic import PolicyNet
+    from llmhrl.learners.ppo import PPOConfig
 
     torch.manual_seed(0)
     cfg = PPOConfig(hidden=32, head_hidden=16, word_dim=8)
@@ -374,7 +377,7 @@ def test_loss_terms_are_clip_ppo_loss_bit_for_bit(tiny_cfg, skill_head):
 def test_sampling_draws_what_multinomial_draws():
     """The actor's draw is torch.multinomial(probs, 1, True) (what Categorical samples): the same
     actions from the same generator state; invalid probabilities raise."""
-    from llmhrl.learners.ppo import sample_categorical
+    from llmhrl.learners.actor_critic import sample_categorical
 
     probs = torch.softmax(torch.randn(64, 55) * 3, -1)
     for seed in range(5):

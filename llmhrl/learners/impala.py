@@ -39,12 +39,12 @@ from torchrl.objectives.value.functional import vtrace_advantage_estimate
 
 from llmhrl import forkserver
 from llmhrl.learners.discount import transition_discount
-from llmhrl.learners.ppo import PPOLearner
+from llmhrl.learners.actor_critic import ActorCritic
 from llmhrl.learners.settings import ImpalaConfig  # noqa: F401  (re-exported)
 from llmhrl.learners.rollout import Collector
 
 
-class ImpalaLearner(PPOLearner):
+class ImpalaLearner(ActorCritic):
     """The same networks as PPO (``act``, ``value``, ``logits`` are shared); the update is the
     V-trace actor-critic loss on each rollout as it arrives."""
 
