@@ -300,11 +300,11 @@ _WANT = {"count": "a whole number >= 1", "index": "a whole number >= 0", "positi
 
 
 def _ok(check, value) -> bool:
-    number = isinstance(value, (int, float)) and not isinstance(value, bool)
     if isinstance(check, tuple):
         return value in check
-    return {"count": isinstance(value, int) and not isinstance(value, bool) and value >= 1,
-            "index": isinstance(value, int) and not isinstance(value, bool) and value >= 0,
+    whole = isinstance(value, int) and not isinstance(value, bool)
+    number = whole or isinstance(value, float)
+    return {"count": whole and value >= 1, "index": whole and value >= 0,
             "positive": number and value > 0, "nonneg": number and value >= 0,
             "unit": number and 0 < value <= 1, "closed_unit": number and 0 <= value <= 1,
             "flag": isinstance(value, bool)}[check]

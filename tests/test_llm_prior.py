@@ -515,3 +515,10 @@ def test_a_run_reaches_the_server_once_before_it_trains(server, cache_dir, tmp_p
         assert r.returncode == 0, r.stderr[-3000:]
         assert server.gets - before == 1, (learner, server.gets - before)
     assert sum(server.counts.values()) > 0  # the runs did ask the model
+
+
+def test_an_env_without_a_prompt_is_named_when_an_llm_prior_is_built():
+    # the env schema holds a prompt key in every env (null where an env has none)
+    cfg = make_cfg("prior=local", "prior.model=m", "prior.preflight=false", "env.prompt=null")
+    with pytest.raises(ConfigError, match="env=minigrid has no prompt: add a prompt: section"):
+        build.prior_provider(cfg)

@@ -18,6 +18,12 @@ def setting(default, check, **more):
     return field(default=default, metadata={"check": check, **more})
 
 
+def discount_setting(default: str):
+    """``discount``: the next value's discount after an option of k primitive steps
+    (:mod:`llmhrl.learners.discount`)."""
+    return setting(default, DISCOUNTS, hint="smdp discounts an option of k steps by gamma**k, decision by gamma")
+
+
 @dataclass
 class ActorCriticConfig:
     """What PPO and the IMPALA learner share: the actor-critic network, its optimizer and the
@@ -29,8 +35,7 @@ class ActorCriticConfig:
     epochs: int = setting(4, "count")
     minibatch_size: int = setting(256, "count")
     gamma: float = setting(0.99, "unit")
-    discount: str = setting("decision", DISCOUNTS,
-                            hint="smdp discounts an option of k steps by gamma**k, decision by gamma")
+    discount: str = discount_setting("decision")
     entropy_coeff: float = setting(0.01, "nonneg")
     critic_coeff: float = setting(0.5, "nonneg")
     max_grad_norm: float = setting(0.5, "positive")
@@ -60,8 +65,7 @@ class ImpalaConfig(ActorCriticConfig):
     minibatch_size: int = setting(64, "count")
     normalize_advantage: bool = setting(True, "flag")
     lr_decay: bool = setting(True, "flag")
-    discount: str = setting("smdp", DISCOUNTS,
-                            hint="smdp discounts an option of k steps by gamma**k, decision by gamma")
+    discount: str = discount_setting("smdp")
 
 
 @dataclass
@@ -72,5 +76,4 @@ class QConfig:
     gamma: float = setting(0.95, "unit")
     temperature: float = setting(0.1, "positive")
     state_key: str = "state"
-    discount: str = setting("smdp", DISCOUNTS,
-                            hint="smdp discounts an option of k steps by gamma**k, decision by gamma")
+    discount: str = discount_setting("smdp")

@@ -103,7 +103,7 @@ def smollm_prior(cfg: DictConfig) -> PriorProvider:
 def _prompts(cfg: DictConfig):
     from llmhrl.priors.prompts import PromptSet
 
-    if "prompt" not in cfg.env:
+    if cfg.env.get("prompt") is None:  # the env schema holds the key, empty where an env has none
         raise ConfigError(f"env={cfg.env.name} has no prompt: add a prompt: section to conf/env/{cfg.env.name}.yaml")
     return PromptSet.from_config(cfg.env.prompt)
 
