@@ -6,7 +6,7 @@ ROOT := $(dir $(abspath $(lastword $(MAKEFILE_LIST))))
 VENV ?= $(ROOT).venv
 BIN := $(VENV)/bin
 
-.PHONY: install test test-fast bench ship-answers reproduce-figures prior-quality pretrain-skills docs docs-results clean clean-runs
+.PHONY: install test test-fast bench ship-answers reproduce-figures prior-quality pretrain-skills docs records docs-results clean clean-runs
 
 # make reproduce-figures            every figure preset (conf/experiment/fig_*.yaml): the paper's
 #                                   MiniGrid, Crafter, SkillHack and uArm comparisons, with the
@@ -46,16 +46,22 @@ test-fast:
 docs:
 	cd $(ROOT) && NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
 
-# the docs' results pages (docs/results/<sweep>.md and figures) from the sweeps under multirun/
-# (the full-budget ones: a FAST=1 sweep's tiny runs are a first look, not results)
-RESULT_SWEEPS = $(filter-out %_fast,$(wildcard $(ROOT)multirun/fig_* $(ROOT)multirun/prior_quality $(ROOT)multirun/learned_skills $(ROOT)multirun/learned_crafter))
+# the records of the finished full-budget sweeps under multirun/ (a FAST=1 sweep's tiny runs are a
+# first look, not results) -> experiments/sweeps/<sweep>/: each run's config.yaml, eval.json,
+# metrics.jsonl and train.log, no checkpoint; docs-results reads them there
+RESULT_SWEEPS = $(filter-out %_fast,$(wildcard $(ROOT)multirun/fig_* $(ROOT)multirun/prior_quality $(ROOT)multirun/learned_skills $(ROOT)multirun/learned_crafter $(ROOT)multirun/llm_prior $(ROOT)multirun/discount))
+records:
+	@test -n "$(strip $(RESULT_SWEEPS))" || { echo "records: no full-budget sweep under $(ROOT)multirun/"; exit 1; }
+	@cd $(ROOT) && for e in $$(find $(patsubst $(ROOT)%,%,$(RESULT_SWEEPS)) -name eval.json); do \
+	  d=$$(dirname $$e); t=experiments/sweeps/$${d#multirun/}; mkdir -p $$t; \
+	  cp $$d/config.yaml $$d/eval.json $$t/; for f in metrics.jsonl train.log; do [ ! -f $$d/$$f ] || cp $$d/$$f $$t/; done; \
+	done; echo "records of $(notdir $(RESULT_SWEEPS)) -> experiments/sweeps/"
+
+# every generated results page and the README's results table, from the records committed under
+# experiments/sweeps/: the commands of experiments/sweeps/pages.txt, run from the checkout's top
 docs-results:
-	@test -n "$(strip $(RESULT_SWEEPS))" -o -d $(ROOT)multirun/discount || \
-	  { echo "docs-results: no full-budget sweep under $(ROOT)multirun/ (make reproduce-figures runs them)"; exit 1; }
-	@# paths relative to the checkout: each page records the command that wrote it
-	@cd $(ROOT) && for d in $(patsubst $(ROOT)%,%,$(RESULT_SWEEPS)); do $(BIN)/llmhrl results $$d --out docs/results || exit 1; done
-	@# the discount sweep (experiment=discount) compares learner.discount's values instead
-	@cd $(ROOT) && if [ -d multirun/discount ]; then $(BIN)/llmhrl results multirun/discount --by learner.discount --out docs/results || exit 1; fi
+	@cd $(ROOT) && grep -v '^#' experiments/sweeps/pages.txt | grep . | while read -r cmd; do \
+	  echo "$$cmd"; eval "$(BIN)/$$cmd" > /dev/null || exit 1; done
 
 # the shipped model's answers in the shared cache (from the figure sweeps) -> llmhrl/priors/shipped/smollm/,
 # as one more shard holding the answers that none of the shipped ones has (the repository grows by

@@ -410,7 +410,9 @@ def _accuracy_fn(out: Path, episodes: int):
         if not cfgs:
             return None
         prior = cfgs[0]["prior"]
-        overrides = [f"env={cfgs[0].get('env', {}).get('name', 'minigrid')}", f"task={task}", f"prior={prior['name']}"] + [
+        skills = (cfgs[0].get("skills") or {}).get("name")
+        overrides = [f"env={cfgs[0].get('env', {}).get('name', 'minigrid')}", f"task={task}", f"prior={prior['name']}",
+                     *([f"skills={skills}"] if skills else [])] + [
             f"prior.{k}={v}" for k, v in prior.items()
             if k != "name" and not isinstance(v, (dict, list)) and v is not None]
         answers = prior.get("answers") if prior.get("answers") not in (None, "soft") else None
@@ -430,6 +432,8 @@ def _accuracy_fn(out: Path, episodes: int):
             if not isinstance(e, HydraException):
                 raise
             cfg = OmegaConf.create(cfgs[0])
+        if "answers" in cfg.prior and "answers" not in prior:
+            cfg.prior.answers = "soft"  # a run from before the answer maps: its F was P(yes)
         result = inspect(cfg, episodes)
         result.pop("table")
         out.mkdir(parents=True, exist_ok=True)
@@ -476,6 +480,11 @@ def results(
     by: str = typer.Option(None, help="a config setting the sweep varies (learner.discount): a page "
                                       "comparing its values per task, method and prior, with "
                                       "rliable's IQM, bootstrap CIs and probability of improvement"),
+    against: str = typer.Option(None, help="a baseline method (vanilla): a page holding every method and "
+                                           "prior against it per task and per environment, with rliable's "
+                                           "IQM, bootstrap CIs and probability of improvement"),
+    readme: Path = typer.Option(None, help="with --against: also write the front page's table between "
+                                           "this file's results markers"),
 ) -> None:
     """Results pages for the docs, generated from runs: per sweep a markdown page with the
     figures and tables of `llmhrl plot` and every run's eval.json numbers, naming the command
@@ -484,6 +493,21 @@ def results(
 
     _at_least_one("--episodes", episodes)
     out.mkdir(parents=True, exist_ok=True)
+    if readme is not None and not against:
+        raise UserError("--readme writes the table of an --against page: give --against vanilla too")
+    if by and against:
+        raise UserError("--by and --against make different pages: give one of them")
+    if against:
+        from llmhrl.analysis.versus import versus_page
+
+        tasks = "".join(f" --task {t}" for t in task or [])
+        command = (f"llmhrl results {' '.join(map(str, sweep_dirs))} --against {against}"
+                   f"{f' --page {page}' if page else ''}{tasks} --out {out}"
+                   f"{f' --readme {readme}' if readme else ''}")
+        typer.echo(str(versus_page(sweep_dirs, out, against, command=command, name=page, tasks=task or None,
+                                   readme=readme)))
+        _say_unfinished(sweep_dirs, task)
+        return
     if by:
         from llmhrl.analysis.compare import comparison_page
 

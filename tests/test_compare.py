@@ -64,20 +64,6 @@ def test_a_sweep_over_the_discount_makes_its_comparison_page(tmp_path):
             assert f"| ppo | {method} | {prior} | {discount} | 2 |" in page
         assert f"| ppo | {method} | {prior} | a=decision, b=smdp |" in page
     assert "| ppo | llmxhrl | simulated0.1 | " in page.split("The prior's effect")[1]
-    # make docs-results writes the same page into the checkout's docs/results, naming a command
-    # that runs from the checkout (here a checkout at tmp_path, with this venv)
-    import subprocess
-    import sys
-    from pathlib import Path
-
-    root = Path(__file__).resolve().parents[1]
-    r = subprocess.run(["make", "-f", str(root / "Makefile"), f"ROOT={tmp_path}/",
-                        f"VENV={Path(sys.executable).parents[1]}", "docs-results"],
-                       capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
-    made = (tmp_path / "docs" / "results" / "discount.md").read_text()
-    assert "`llmhrl results multirun/discount --by learner.discount --out docs/results`" in made
-    assert made.split("## Every run")[1] == page.split("## Every run")[1]
 
 
 def test_a_comparison_by_a_setting_the_runs_lack_names_it(tmp_path):

@@ -246,13 +246,14 @@ def plot_task(runs: list[dict], task: str, prior: str, accuracy: dict | None, ou
 
 
 def _save(fig, stem: Path) -> list[Path]:
-    """``fig`` as ``stem``.png and ``stem``.pdf, closed."""
+    """``fig`` as ``stem``.png and ``stem``.pdf, closed; without a creation date, so that the same
+    runs give the same files."""
     import matplotlib.pyplot as plt
 
     fig.tight_layout()
     paths = [stem.with_name(stem.name + ".png"), stem.with_name(stem.name + ".pdf")]
     for p in paths:
-        fig.savefig(p, dpi=150)
+        fig.savefig(p, dpi=150, metadata={"CreationDate": None} if p.suffix == ".pdf" else None)
     plt.close(fig)
     return paths
 
