@@ -452,7 +452,7 @@ def plot(
     accuracy: bool = typer.Option(True, help="measure each task's prior with `prior inspect` for the titles"),
     episodes: int = typer.Option(20, help="oracle episodes for the prior's measured accuracy"),
 ) -> None:
-    """Success against primitive steps (mean over seeds, 95% bootstrap band; oracle and saycan as
+    """Success against primitive steps (IQM over seeds, rliable's 95% bootstrap band; oracle and saycan as
     lines) and a markdown table per task: final success, IQM with CI, steps to 50% / 90%. Where
     the sweep holds several priors, also success against each prior's measured top-1 accuracy."""
     from llmhrl.analysis.figures import make_figures

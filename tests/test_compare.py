@@ -85,3 +85,20 @@ def test_the_bootstrap_computes_what_rliable_computes():
         assert stats.iqm_of(x)[0] == pytest.approx(metrics.aggregate_iqm(x))
         assert stats.improvement_of(x, y)[0] == pytest.approx(metrics.probability_of_improvement(x, y))
         assert stats.improvement_of(x, x)[0] == pytest.approx(metrics.probability_of_improvement(x, x))
+
+
+def test_the_sample_efficiency_curve_is_rliables_iqm_per_frame_with_a_band():
+    from rliable import metrics
+
+    rng = np.random.default_rng(3)
+    curves = rng.random((5, 30))
+    curves[:, :3] = np.nan  # before the first runs logged enough episodes
+    curves[1, 3] = np.nan
+    point, lo, hi = stats.iqm_curve(curves, reps=300)
+    for f in range(5, 30):
+        assert point[f] == pytest.approx(metrics.aggregate_iqm(curves[:, f:f + 1]))
+    assert np.isnan(point[:4]).all() and np.isnan(lo[:4]).all()
+    assert (lo[4:] <= point[4:] + 1e-12).all() and (point[4:] <= hi[4:] + 1e-12).all() and (hi[4:] - lo[4:]).max() > 0
+    assert np.array_equal(stats.iqm_curve(curves, reps=300)[1], lo, equal_nan=True)  # seeded
+    one = stats.iqm_curve(curves[:1], reps=300)
+    assert np.array_equal(one[0], one[1], equal_nan=True)

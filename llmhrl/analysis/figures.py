@@ -1,11 +1,11 @@
 """Figures and tables from a sweep directory (``llmhrl plot <dir>``).
 
-Per task: training success against primitive environment steps, the mean over seeds with a 95%
-bootstrap band, for every method that learns; the methods that do not (oracle, saycan) as
+Per task: training success against primitive environment steps, rliable's sample-efficiency
+curve (the IQM over seeds with a stratified bootstrap 95% band), for every method that learns; the methods that do not (oracle, saycan) as
 horizontal lines at their evaluation success, as in the paper. Beside each figure, a markdown
 table: final (evaluation) success, primitive steps to 50% and 90% training success, and the
-interquartile mean (IQM) of the final success across seeds with a 95% bootstrap interval, the
-aggregate that rliable recommends. Every title and table names the prior that produced it.
+interquartile mean (IQM) of the final success across seeds with rliable's stratified bootstrap
+95% interval. Every title and table names the prior that produced it.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from llmhrl.analysis import stats
 from llmhrl.analysis.stats import interquartile_mean as iqm
 from llmhrl.analysis.summary import find_runs, natural_key, run_config, steps_to_success, summarize
 from llmhrl.errors import UserError
@@ -127,15 +128,6 @@ def as_dirs(roots) -> list[Path]:
     return [Path(roots)] if isinstance(roots, (str, Path)) else [Path(r) for r in roots]
 
 
-def bootstrap_ci(x, stat=np.mean, reps: int = 2000, seed: int = 0) -> tuple[float, float]:
-    x = np.asarray(x, dtype=float)
-    if len(x) < 2:
-        return float(stat(x)), float(stat(x))
-    rng = np.random.default_rng(seed)
-    samples = [stat(x[rng.integers(0, len(x), len(x))]) for _ in range(reps)]
-    return float(np.percentile(samples, 2.5)), float(np.percentile(samples, 97.5))
-
-
 def curve(rows: list[dict], grid: np.ndarray, window: int = 3, min_episodes: int = 10) -> np.ndarray:
     """Training success on ``grid``: over the last ``window`` iterations that finished
     episodes, weighted by how many each finished, and only once they hold ``min_episodes``
@@ -170,14 +162,9 @@ def eval_curve(rows: list[dict], grid: np.ndarray) -> np.ndarray | None:
     return np.where(idx >= 0, ys[np.clip(idx, 0, None)], np.nan)
 
 
-def band(curves: np.ndarray, reps: int = 1000, seed: int = 0):
-    """Mean over seeds (rows) and its 95% bootstrap band."""
-    mean = curves.mean(0)
-    if len(curves) < 2:
-        return mean, mean, mean
-    rng = np.random.default_rng(seed)
-    boot = np.stack([curves[rng.integers(0, len(curves), len(curves))].mean(0) for _ in range(reps)])
-    return mean, np.percentile(boot, 2.5, axis=0), np.percentile(boot, 97.5, axis=0)
+def band(curves: np.ndarray):
+    """IQM over seeds (rows) and its stratified bootstrap 95% band, with rliable."""
+    return stats.iqm_curve(curves)
 
 
 def _fmt_steps(values: list) -> str:
@@ -196,21 +183,20 @@ def task_table(runs: list[dict], prior: str, accuracy: dict | None) -> str:
     lines = [f"Prior: {prior}" + (f" (measured top-1 accuracy {accuracy['top1_accuracy']:.2f}, Yes "
                                    f"precision {accuracy['yes_precision']:.2f}, recall "
                                    f"{accuracy['yes_recall']:.2f})" if accuracy else ""), "",
-             "| method | seeds | final success (mean) | IQM [95% CI] | steps to 50% | steps to 90% |",
+             "| method | seeds | final success (mean) | IQM [95% CI] (rliable) | steps to 50% | steps to 90% |",
              "|---|---|---|---|---|---|"]
     for m in [*LEARNED_ORDER, *FIXED_ORDER, *sorted(set(by_method) - set(LEARNED_ORDER) - set(FIXED_ORDER))]:
         rs = by_method.get(m)
         if not rs:
             continue
         final = np.array([r["eval"]["success_rate"] for r in rs])
-        lo, hi = bootstrap_ci(final, iqm)
+        e = stats.iqm(final)
         if m in FIXED_ORDER or not any(r["rows"] for r in rs):
             s50 = s90 = "(no training)"
         else:
             s50 = _fmt_steps([steps_to_success(r["rows"], 0.5) for r in rs])
             s90 = _fmt_steps([steps_to_success(r["rows"], 0.9) for r in rs])
-        lines.append(f"| {_label(m)} | {len(rs)} | {final.mean():.2f} | {iqm(final):.2f} "
-                     f"[{lo:.2f}, {hi:.2f}] | {s50} | {s90} |")
+        lines.append(f"| {_label(m)} | {len(rs)} | {final.mean():.2f} | {e.text()} | {s50} | {s90} |")
     return "\n".join(lines) + "\n"
 
 
@@ -321,7 +307,7 @@ def prior_quality_plot(runs: list[dict], out: Path) -> list[Path]:
 
 def episode_bars(runs: list[dict], prior: str, out: Path, accuracy: dict | None = None) -> list[Path]:
     """The paper's robot figure: evaluation success after each episode budget, llmxhrl against
-    vanilla, bars = mean over seeds with a 95% bootstrap interval; and its table."""
+    vanilla, bars = IQM over seeds with its stratified bootstrap 95% interval (rliable); and its table."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -331,18 +317,18 @@ def episode_bars(runs: list[dict], prior: str, out: Path, accuracy: dict | None 
     methods = [m for m in ("llmxhrl", "vanilla", *FIXED_ORDER) if any(r["method"] == m for r in runs)]
     fig, ax = plt.subplots(figsize=(1.6 + 1.5 * len(groups), 3.2))
     width = 0.8 / len(methods)
-    lines = ["| task | episodes | method | seeds | success (mean) | 95% CI | IQM |", "|---|---|---|---|---|---|---|"]
+    lines = ["| task | episodes | method | seeds | success (mean) | IQM [95% CI] (rliable) |", "|---|---|---|---|---|---|"]
     for j, m in enumerate(methods):
         for i, (task, eps) in enumerate(groups):
             x = [r["eval"]["success_rate"] for r in runs if r["method"] == m and r["task"] == task
                  and (r["episodes"] == eps or r["episodes"] is None)]
             if not x:
                 continue
-            lo, hi = bootstrap_ci(x)
-            mean = float(np.mean(x))
+            e = stats.iqm(x)
+            mean, lo, hi = e.value, e.low, e.high
             ax.bar(i + (j - (len(methods) - 1) / 2) * width, mean, width, color=COLORS.get(m),
                    yerr=[[mean - lo], [hi - mean]], capsize=3, label=LABELS.get(m, m) if i == 0 else None)
-            lines.append(f"| {task} | {eps} | {m} | {len(x)} | {mean:.2f} | [{lo:.2f}, {hi:.2f}] | {iqm(x):.2f} |")
+            lines.append(f"| {task} | {eps} | {m} | {len(x)} | {np.mean(x):.2f} | {e.text()} |")
     ax.set_xticks(range(len(groups)), [f"{t}\n{e} episodes" for t, e in groups], fontsize=8)
     ax.set_ylabel("success rate")
     ax.set_ylim(0, 1.05)
@@ -393,7 +379,7 @@ def priors_plot(runs: list[dict], task: str, out: Path) -> list[Path]:
     if oracle:
         ax.axhline(np.mean(oracle), color=COLORS["oracle"], linestyle=":", label=LABELS["oracle"])
     return _finish_curves(fig, ax, top, "Training success rate",
-                          f"{task}: LLMxHRL with each prior (mean over seeds, 95% band)", 6, out / f"{task}_priors")
+                          f"{task}: LLMxHRL with each prior (IQM over seeds, 95% band)", 6, out / f"{task}_priors")
 
 
 def prior_accuracy_plot(runs: list[dict], out: Path, accuracy_fn) -> list[Path]:

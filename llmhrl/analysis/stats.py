@@ -109,3 +109,36 @@ def probability_of_improvement(x, y, reps: int = REPS, seed: int = 0) -> Estimat
         _, ci = library.get_interval_estimates({"x": [a, b]}, improvement_of, reps=reps,
                                                confidence_interval_size=CONFIDENCE)
     return Estimate(float(metrics.probability_of_improvement(a, b)), float(ci["x"][0, 0]), float(ci["x"][1, 0]))
+
+
+def iqm_of_frames(scores: np.ndarray) -> np.ndarray:
+    """The IQM over runs at every frame of ``scores`` (runs x tasks x frames): what rliable's
+    sample-efficiency curves compute (``aggregate_iqm`` per frame), vectorized; NaN at a frame
+    where a run has no value yet."""
+    a = np.asarray(scores, dtype=float)
+    flat = a.reshape(-1, a.shape[-1])
+    n = flat.shape[0]
+    lo, hi = int(np.floor(0.25 * n)), int(np.ceil(0.75 * n))
+    srt = np.sort(flat, axis=0)
+    out = srt[lo:hi].mean(0) if hi > lo else srt.mean(0)
+    return np.where(np.isnan(flat).any(0), np.nan, out)
+
+
+def iqm_curve(curves, reps: int = 500, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A sample-efficiency curve as rliable draws one: the IQM over seeds (rows of ``curves``, one
+    task; or runs x tasks x frames) at every frame, with its stratified bootstrap 95% band."""
+    from rliable import library
+
+    a = np.asarray(curves, dtype=float)
+    if a.ndim == 2:
+        a = a[:, None, :]
+    point = iqm_of_frames(a)
+    if a.shape[0] < 2:
+        return point, point, point
+    with _seeded(seed):
+        # rliable's bootstrap needs finite scores: a frame before a run's first value is NaN after
+        _, ci = library.get_interval_estimates({"x": np.nan_to_num(a, nan=-1.0)}, iqm_of_frames, reps=reps,
+                                               confidence_interval_size=CONFIDENCE)
+    lo, hi = ci["x"][0], ci["x"][1]
+    missing = np.isnan(point)
+    return point, np.where(missing, np.nan, lo), np.where(missing, np.nan, hi)
