@@ -504,8 +504,10 @@ def results(
         command = (f"llmhrl results {' '.join(map(str, sweep_dirs))} --against {against}"
                    f"{f' --page {page}' if page else ''}{tasks} --out {out}"
                    f"{f' --readme {readme}' if readme else ''}")
+        name = page or (sweep_dirs[0].name if len(sweep_dirs) == 1 else None)
+        fn = _accuracy_fn(out / name, episodes) if accuracy and name else None
         typer.echo(str(versus_page(sweep_dirs, out, against, command=command, name=page, tasks=task or None,
-                                   readme=readme)))
+                                   readme=readme, accuracy_fn=fn)))
         _say_unfinished(sweep_dirs, task)
         return
     if by:

@@ -97,9 +97,13 @@ def _same_seeds(cells: list[list[dict]]) -> list[list[dict]]:
 
 
 def versus_page(sweep, out: Path, against: str, command: str, name: str | None = None, tasks=None,
-                readme: Path | None = None, reps: int = stats.REPS) -> Path:
+                readme: Path | None = None, reps: int = stats.REPS, figures: bool = True,
+                accuracy_fn=None) -> Path:
     """Write ``out/<name>.md`` (the sweep directory's name by default): every method and prior of
-    the sweep's finished runs against the method ``against``; with ``readme``, its table too."""
+    the sweep's finished runs against the method ``against``; with ``readme``, its table too.
+    ``figures``: also each task's curves under every prior and, with ``accuracy_fn`` (see
+    :func:`llmhrl.analysis.figures.make_figures`), success against each prior's information, in
+    ``out/<name>/``."""
     sweeps = as_dirs(sweep)
     if name is None:
         if len(sweeps) > 1:
@@ -134,6 +138,8 @@ def versus_page(sweep, out: Path, against: str, command: str, name: str | None =
              f"Final success: the run's evaluation, 100 fresh layouts at lambda = 0 (no prior). Few seeds "
              f"give wide intervals: a P whose CI holds 0.5 is no difference these seeds can show.", ""]
     lines += _aggregate_lines(rows, groups, against, reps)
+    if figures:
+        lines += _figure_lines(sweeps, runs, Path(out), name, tasks, accuracy_fn)
     for task in sorted({k[0] for k in groups}, key=lambda t: list(TASK_LABELS).index(t) if t in TASK_LABELS else 99):
         keys = sorted((k for k in groups if k[0] == task), key=lambda k: (k[2] != against, k))
         lines += [f"## {TASK_LABELS.get(task, task)} (`{task}`)", "",
@@ -172,6 +178,22 @@ def versus_page(sweep, out: Path, against: str, command: str, name: str | None =
     if readme is not None:
         write_readme_table(Path(readme), readme_table(rows, groups, cells, against, command, versions, page, Path(readme), reps))
     return page
+
+
+def _figure_lines(sweeps, runs, out: Path, name: str, tasks, accuracy_fn) -> list[str]:
+    """The figures of :func:`make_figures` for the page: every task's curves under each prior,
+    and success against the prior's information where it was measured, with its table."""
+    from llmhrl.analysis.figures import make_figures
+
+    written = make_figures(sweeps, out / name, accuracy_fn, tasks, runs=runs)
+    lines = ["## Figures", ""]
+    for p in sorted(written, key=lambda p: (p.stem == "prior_accuracy", p.name)):
+        if p.parent == out / name and p.suffix == ".png":  # not the per-prior figures below it
+            lines += [f"![{p.stem}]({p.relative_to(out).as_posix()})", ""]
+    table = out / name / "prior_accuracy.md"
+    if table in written:
+        lines += [table.read_text().strip(), ""]
+    return lines
 
 
 def _aggregate_lines(rows, groups, against: str, reps: int) -> list[str]:
