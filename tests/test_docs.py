@@ -51,7 +51,9 @@ def test_every_page_is_in_the_nav():
 
 def test_readme_is_short_and_its_links_exist():
     text = (ROOT / "README.md").read_text()
-    assert len(text.splitlines()) <= 200
+    assert len(text.splitlines()) <= 150  # a front page: the rest is in docs/
+    # the code version is in the generated table's caption, not in the prose
+    assert len(re.findall(r"`[0-9a-f]{7,40}`", text)) <= 1
     links = re.findall(r"\]\((docs/[^)#]+)", text)
     assert links and [link for link in links if not (ROOT / link).exists()] == []
 
@@ -160,3 +162,11 @@ def test_make_clean_keeps_the_runs(tmp_path):
     done = subprocess.run([*make, "clean-runs", f"ROOT={tmp_path}/", "CONFIRM=yes"], capture_output=True,
                           text=True, cwd=tmp_path)
     assert done.returncode == 0 and not (tmp_path / "runs").exists(), done.stderr
+
+
+def test_reference_pages_are_short():
+    """Reference pages, not logs: the history of measurements is in CHANGELOG.md."""
+    long = {p.relative_to(ROOT).as_posix(): n for p in (ROOT / "docs").rglob("*.md")
+            if not p.relative_to(ROOT / "docs").as_posix().startswith("results/")
+            and (n := len(p.read_text().splitlines())) > 250}
+    assert long == {}

@@ -72,7 +72,7 @@ TINY_PRETRAIN = {
 }
 TINY_OPTIONS = {  # Typer options of the other commands
     "eval": ["--episodes", "2"], "plot": ["--episodes", "2"], "bench": ["--steps", "300"],
-    "prior inspect": ["--episodes", "2"], "skills eval": ["--episodes", "2"],
+    "prior inspect": ["--episodes", "2"], "skills eval": ["--episodes", "2"], "results": ["--episodes", "2"],
 }
 LOOPBACK_KEY = "sk-loopback-not-a-real-key"
 
