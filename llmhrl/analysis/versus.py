@@ -239,8 +239,9 @@ def readme_table(rows, groups, cells, against: str, command: str, versions: list
                  readme: Path, reps: int) -> list[str]:
     """The front page's table: a row per task, a column per method and prior; each cell the IQM
     final success / median steps to 90%, and P(fewer steps than the baseline)."""
-    cols = sorted({k[2:] for k in groups}, key=lambda k: (k[0] != against, k[0], k[1]))
     lm = {r["prior"]: r["is_lm"] for r in rows}
+    # the baseline, then the language models' priors, then the stand-ins
+    cols = sorted({k[2:] for k in groups}, key=lambda k: (k[0] != against, not lm.get(k[1]), k[0], k[1]))
     head = ["task (budget, seeds)"] + [f"{m} [{p}]" if p != "none" else m for m, p in cols]
     out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for task in sorted({k[0] for k in groups}, key=lambda t: list(TASK_LABELS).index(t) if t in TASK_LABELS else 99):
