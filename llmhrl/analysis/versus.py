@@ -139,6 +139,7 @@ def versus_page(sweep, out: Path, against: str, command: str, name: str | None =
              f"give wide intervals: a P whose CI holds 0.5 is no difference these seeds can show.", ""]
     lines += _aggregate_lines(rows, groups, against, reps)
     if figures:
+        lines += _profile_lines(rows, groups, Path(out), name, reps)
         lines += _figure_lines(sweeps, runs, Path(out), name, tasks, accuracy_fn)
     for task in sorted({k[0] for k in groups}, key=lambda t: list(TASK_LABELS).index(t) if t in TASK_LABELS else 99):
         keys = sorted((k for k in groups if k[0] == task), key=lambda k: (k[2] != against, k))
@@ -178,6 +179,62 @@ def versus_page(sweep, out: Path, against: str, command: str, name: str | None =
     if readme is not None:
         write_readme_table(Path(readme), readme_table(rows, groups, cells, against, command, versions, page, Path(readme), reps))
     return page
+
+
+def _profile_lines(rows, groups, out: Path, name: str, reps: int) -> list[str]:
+    """rliable's performance profiles, one figure per environment: the fraction of runs (over
+    its tasks, with a stratified bootstrap band) that reached 90% training success within each
+    fraction of the task's budget, per method and prior."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from rliable import library
+
+    from llmhrl.analysis.figures import _save
+
+    envs = defaultdict(set)
+    for r in rows:
+        envs[r["env"]].add(r["task"])
+    lines = []
+    taus = np.linspace(0.0, 1.0, 41)
+    for env in sorted(envs):
+        tasks = sorted(envs[env])
+        budget = {t: max(r["trained"] for r in rows if r["task"] == t) for t in tasks}
+        methods = sorted({k[1:] for k in groups if k[0] in tasks and all((t, *k[1:]) in groups for t in tasks)},
+                         key=lambda k: (k[1] != "vanilla", k))
+        if not methods:
+            continue
+        scores = {}
+        for m in methods:
+            cols = _same_seeds([groups[(t, *m)] for t in tasks])
+            # the budget left when 90% was reached (0: never), so that "score > 1 - tau" reads
+            # "reached 90% within tau of the budget"
+            scores[f"{m[1]} [{m[2]}]" if m[2] != "none" else m[1]] = np.array(
+                [[1.0 - (r["steps_to_90"] / budget[t] if r["steps_to_90"] is not None else 1.0) for r in c]
+                 for t, c in zip(tasks, cols)]).T
+        with stats._seeded(0):
+            prof, ci = library.create_performance_profile(scores, 1.0 - taus, reps=min(reps, 500))
+        fig, ax = plt.subplots(figsize=(5.4, 3.6))
+        for label in scores:
+            ax.plot(taus, prof[label], label=label)
+            ax.fill_between(taus, ci[label][0], ci[label][1], alpha=0.15, linewidth=0)
+        ax.set_xlabel("fraction of the task's budget")
+        ax.set_ylabel("fraction of runs at 90% success")
+        ax.set_ylim(-0.02, 1.02)
+        ax.set_title(f"{ENV_LABELS.get(env, env)}: performance profile over "
+                     f"{', '.join(TASK_LABELS.get(t, t) for t in tasks)}", fontsize=8)
+        ax.legend(fontsize=6, loc="upper left")
+        stem = out / name / f"profile_{env}"
+        stem.parent.mkdir(parents=True, exist_ok=True)
+        _save(fig, stem)
+        lines += [f"![profile_{env}]({stem.relative_to(out).as_posix()}.png)", ""]
+    if lines:
+        lines = ["## Performance profiles", "",
+                 "rliable's performance profiles: the fraction of runs that reached 90% training success "
+                 "within each fraction of the task's budget (a run that never did is at no fraction), "
+                 "over the environment's tasks, with a stratified bootstrap 95% band.", ""] + lines
+    return lines
 
 
 def _figure_lines(sweeps, runs, out: Path, name: str, tasks, accuracy_fn) -> list[str]:
