@@ -64,16 +64,15 @@ class MissingBaseline(UserError):
     """The baseline method has no finished run on a task."""
 
 
-def _unit(learner: str) -> str:
-    return "episodes" if learner == "qlearning" else "steps"
-
-
 def _rows(runs: list[dict]) -> list[dict]:
     rows = comparison_rows(runs, None)
     env_of = {r["name"]: ((r["config"].get("env") or {}).get("name") or "minigrid") for r in runs}
     lm_of = {r["name"]: r["eval"].get("train_prior_is_language_model") for r in runs}
+    episodes_of = {r["name"]: r["episodes"] for r in runs}
+    budget_of = {r["name"]: r["budget"] for r in runs}
     for r in rows:
-        r["env"], r["is_lm"] = env_of[r["run"]], lm_of[r["run"]]
+        r["env"], r["is_lm"], r["episodes"] = env_of[r["run"]], lm_of[r["run"]], episodes_of[r["run"]]
+        r["budget"] = budget_of[r["run"]]
     return rows
 
 
@@ -132,7 +131,8 @@ def versus_page(sweep, out: Path, against: str, command: str, name: str | None =
              f"95% CI ({reps:,} resamples); P(better than {against}): the probability that a run of the "
              f"method beats a run of {against} on the same task (0.5: no difference; its CI is "
              f"bootstrapped too), on steps to 90% (fewer is better) and on final success. Steps to 90%: "
-             f"the primitive steps (episodes for Q-learning) at which training success first reaches 90%; "
+             f"the primitive steps at which training success first reaches 90% (for the tabular learner too: "
+             f"its budget is episodes); "
              f"a run that never gets there counts as the steps it trained (censored, which favours it). "
              f"Ratio: {against}'s median steps to 90% over the method's (above 1: the method needs fewer). "
              f"Final success: the run's evaluation, 100 fresh layouts at lambda = 0 (no prior). Few seeds "
@@ -297,34 +297,49 @@ def readme_table(rows, groups, cells, against: str, command: str, versions: list
     """The front page's table: a row per task, a column per method and prior; each cell the IQM
     final success / median steps to 90%, and P(fewer steps than the baseline)."""
     lm = {r["prior"]: r["is_lm"] for r in rows}
+
+    def column(prior: str) -> str:
+        """A prior in an answer map other than soft (``smollm-zscore1``) shares one column with the
+        same model's other maps (each env has its own), the map named in the cell."""
+        return prior.split("-")[0] + ", its env's answer map" if "-" in prior else prior
+
     # the baseline, then the language models' priors, then the stand-ins
-    cols = sorted({k[2:] for k in groups}, key=lambda k: (k[0] != against, not lm.get(k[1]), k[0], k[1]))
-    head = ["task (budget, seeds)"] + [f"{m} [{p}]" if p != "none" else m for m, p in cols]
+    cols = sorted({(k[2], column(k[3])) for k in groups},
+                  key=lambda c: (c[0] != against, not any(lm.get(p) for p in lm if column(p) == c[1]),
+                                 c[1].split(",")[0], "," not in c[1], c))
+    mapped = {p.split(",")[0] for _, p in cols if "," in p}
+    head = ["task (budget, seeds)"] + [m if p == "none" else f"{m} [{p}, soft]" if p in mapped else f"{m} [{p}]"
+                                       for m, p in cols]
     out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for task in sorted({k[0] for k in groups}, key=lambda t: list(TASK_LABELS).index(t) if t in TASK_LABELS else 99):
         keys = [k for k in groups if k[0] == task]
         learner = keys[0][1]
-        budget = max(r["trained"] for r in rows if r["task"] == task)
+        budget = max((r["budget"] or r["trained"]) for r in rows if r["task"] == task)
+        episodes = max((r["episodes"] or 0) for r in rows if r["task"] == task)
         n = max(cells[k]["n"] for k in keys)
-        unit = "" if _unit(learner) == "steps" else " episodes"
         cells_txt = []
-        for m, p in cols:
-            k = (task, learner, m, p)
-            if k not in cells:
+        for m, col in cols:
+            k = next((k for k in keys if k[2] == m and column(k[3]) == col), None)
+            if k is None:
                 cells_txt.append("-")
                 continue
             c = cells[k]
             txt = f"{c['iqm_success'].value:.2f} / {_steps(c['median_steps'])}"
             if c["reached"] < c["n"]:
                 txt += f" ({c['reached']} of {c['n']})"
+            elif c["n"] < n:
+                txt += f" ({c['n']} seed{'s' if c['n'] > 1 else ''})"
             base = (task, learner, against, "none")
             if m != against and base in cells:
                 txt += f", P {stats.probability_of_improvement(-c['steps'], -cells[base]['steps'], reps).value:.2f}"
+            if k[3] != col:
+                txt += f" ({k[3].split('-', 1)[1]})"
             cells_txt.append(txt)
-        label = f"{TASK_LABELS.get(task, task)} ({_steps(budget)}{unit}{', ' + learner if learner != 'ppo' else ''}, {n})"
+        size = f"{episodes} episodes" if episodes else _steps(budget)
+        label = f"{TASK_LABELS.get(task, task)} ({size}{', ' + learner if learner != 'ppo' else ''}, {n})"
         out.append("| " + " | ".join([label] + cells_txt) + " |")
     link = os.path.relpath(page, readme.parent).replace(os.sep, "/")
-    legend = "; ".join(f"`{p}`: {prior_kind(p, lm.get(p))}" for p in sorted({p for _, p in cols if p != "none"}))
+    legend = "; ".join(f"`{p}`: {prior_kind(p, lm.get(p))}" for p in sorted({p for p in lm if p != "none"}))
     out += ["", f"IQM final success over seeds (evaluation at lambda = 0, no prior) / median primitive steps to "
                 f"90% training success (a seed that never got there counts its budget; how many did is in "
                 f"brackets), and P, rliable's probability that a run needs fewer steps than {against}'s. "
