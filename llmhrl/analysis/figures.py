@@ -387,19 +387,30 @@ def prior_accuracy_plot(runs: list[dict], out: Path, accuracy_fn) -> list[Path]:
     gain of the right skill's log-probability over uniform, nats), with its top-1 accuracy in the
     table, across every prior of the
     sweep (language models filled, stand-ins hollow), llmxhrl and saycan, vanilla as the floor:
-    one panel per task (per task and episode budget for episode-budgeted runs)."""
+    one panel per task (per task and episode budget for episode-budgeted runs); below it, where
+    vanilla ran, llmxhrl's speed-up: vanilla's median primitive steps to 90% training success over
+    the prior's (a seed that never got there counts its budget)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     panels = sorted({(r["task"], r["episodes"]) for r in runs})
-    fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.6), squeeze=False)
+    fig, axes = plt.subplots(2, len(panels), figsize=(4.2 * len(panels), 6.6), squeeze=False)
+
+    def median_steps(rs):
+        trained = [r["rows"][-1]["env_steps"] for r in rs if r["rows"]]
+        if len(trained) < len(rs):
+            return None
+        reached = [steps_to_success(r["rows"], 0.9) for r in rs]
+        return float(np.median([s if s is not None else t for s, t in zip(reached, trained)]))
     lines = ["| task | budget | method | prior | language model | information (nats) | recall@3 | "
-             "top-1 accuracy | seeds | final success |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
-    for ax, (task, eps) in zip(axes[0], panels):
+             "top-1 accuracy | seeds | final success | speed-up over vanilla |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for ax, low, (task, eps) in zip(axes[0], axes[1], panels):
         here = [r for r in runs if r["task"] == task and r["episodes"] == eps]
+        van = [r for r in here if base_method(r["method"]) == "vanilla"]
+        van_steps = median_steps(van) if van else None
         budget = f"{eps} episodes" if eps else f"{here[0]['budget']} steps" if here and here[0]["budget"] else "-"
         for m in PRIOR_METHODS:
             for prior in sorted({r["prior"] for r in here if base_method(r["method"]) == m and r["prior"]}):
@@ -410,8 +421,10 @@ def prior_accuracy_plot(runs: list[dict], out: Path, accuracy_fn) -> list[Path]:
                 lm = bool(rs[0]["eval"].get("train_prior_is_language_model"))
                 y = float(np.mean([r["eval"]["success_rate"] for r in rs]))
                 fmt = lambda v: "-" if v is None else f"{v:.2f}"  # noqa: E731
+                mine = median_steps(rs) if m == "llmxhrl" and van_steps else None
                 lines.append(f"| {task} | {budget} | {_label(rs[0]['method'])} | {prior} | {'yes' if lm else 'no'} | "
-                             f"{fmt(info)} | {fmt(r3)} | {fmt(top1)} | {len(rs)} | {y:.2f} |")
+                             f"{fmt(info)} | {fmt(r3)} | {fmt(top1)} | {len(rs)} | {y:.2f} | "
+                             f"{fmt(van_steps / mine if mine else None)} |")
                 if info is None:
                     continue
                 ax.plot([info], [y], "o" if m == "llmxhrl" else "s", markersize=7, color=COLORS[m],
@@ -419,22 +432,35 @@ def prior_accuracy_plot(runs: list[dict], out: Path, accuracy_fn) -> list[Path]:
                 short = prior.split("(")[0]
                 if "error_rate=" in prior:
                     short += prior[prior.index("("):].replace("error_rate=", "e=")
+                if "+" in prior:  # the answer map
+                    short += "+" + prior.split("+", 1)[1]
                 ax.annotate(short, (info, y), textcoords="offset points", xytext=(4, 4 if m == "llmxhrl" else -9),
                             fontsize=6, rotation=20)
+                if mine:
+                    low.plot([info], [van_steps / mine], "o", markersize=7, color=COLORS[m],
+                             markerfacecolor=COLORS[m] if lm else "white")
+                    low.annotate(short, (info, van_steps / mine), textcoords="offset points", xytext=(4, 4),
+                                 fontsize=6, rotation=20)
         van_runs = [r for r in here if base_method(r["method"]) == "vanilla"]
         van = [r["eval"]["success_rate"] for r in van_runs]
         if van:
             name = _label(van_runs[0]["method"])
             ax.axhline(np.mean(van), color=COLORS["vanilla"], linestyle="--", label=name)
             lines.append(f"| {task} | {budget} | {name} | (none) | - | - | - | - | {len(van)} | "
-                         f"{np.mean(van):.2f} |")
+                         f"{np.mean(van):.2f} | 1.00 |")
         for m, marker in (("llmxhrl", "o"), ("saycan", "s")):
             if any(base_method(r["method"]) == m for r in here):
                 ax.plot([], [], marker, color=COLORS[m], label=LABELS[m])
         ax.plot([], [], "o", color="gray", markerfacecolor="white", label="hollow: not a language model")
         ax.axvline(0.0, color="gray", linewidth=0.5)
         ax.set_ylim(-0.02, 1.05)
-        ax.set_xlabel("information: log p_CS(right skill) - log(1/K), nats (prior inspect)")
+        low.axhline(1.0, color=COLORS["vanilla"], linestyle="--")
+        low.axvline(0.0, color="gray", linewidth=0.5)
+        low.set_xlabel("information: log p_CS(right) - log(1/K), nats", fontsize=8)
+        low.set_ylabel("speed-up over vanilla (steps to 90%)", fontsize=8)
+        if not van_steps:
+            low.set_axis_off()
+        ax.set_xlabel("information: log p_CS(right) - log(1/K), nats", fontsize=8)
         ax.set_ylabel("final success")
         ax.set_title(f"{task} ({budget})", fontsize=8)
         ax.legend(fontsize=6, loc="lower right")
