@@ -147,22 +147,30 @@ def comparison_page(sweep, out: Path, by: str, command: str, name: str | None = 
                 pt = stats.probability_of_improvement(-ca["steps"], -cb["steps"], reps)
                 lines.append(f"| {key[1]} | {key[2]} | {key[3]} | a={a}, b={b} | {ps.text()} | {pt.text()} |")
         lines += ["", *_effect_lines(task, by_task[task], cells, values, by), ""]
-    lines += ["## Every run", "",
-              f"| task | learner | method | prior | `{by}` | seed | final success | steps to 90% | "
-              f"trained steps | wall s | code | run |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r in rows:
-        s90 = "-" if r["steps_to_90"] is None else str(r["steps_to_90"])
-        wall = "-" if r["wall_s"] is None else f"{r['wall_s']:.0f}"
-        lines.append(f"| {r['task']} | {r['learner']} | {r['method']} | {r['prior']} | {r['by']} | {r['seed']} | "
-                     f"{r['success']:.2f} | {s90} | {r['trained']} | {wall} | `{r['code_version']}` | `{r['run']}` |")
-    if left:
-        lines += ["", "## Not finished", "", "| run | task | method | seed |", "|---|---|---|---|"]
-        lines += [f"| `{r['name']}` | {r['task']} | {r['method']} | {r['seed']} |" for r in left]
+    lines += run_lines(rows, left, by)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     page = out / f"{name}.md"
     page.write_text("\n".join(lines) + "\n")
     return page
+
+
+def run_lines(rows: list[dict], left: list[dict], by: str | None = None) -> list[str]:
+    """A page's "Every run" table (with the column of ``by`` where given) and its "Not finished" list."""
+    col, sep = (f" `{by}` |", "---|") if by else ("", "")
+    lines = ["## Every run", "",
+             f"| task | learner | method | prior |{col} seed | final success | steps to 90% | trained steps | "
+             f"wall s | code | run |", "|---|---|---|---|" + sep + "---|---|---|---|---|---|---|"]
+    for r in rows:
+        s90 = "-" if r["steps_to_90"] is None else str(r["steps_to_90"])
+        wall = "-" if r["wall_s"] is None else f"{r['wall_s']:.0f}"
+        value = f" {r['by']} |" if by else ""
+        lines.append(f"| {r['task']} | {r['learner']} | {r['method']} | {r['prior']} |{value} {r['seed']} | "
+                     f"{r['success']:.2f} | {s90} | {r['trained']} | {wall} | `{r['code_version']}` | `{r['run']}` |")
+    if left:
+        lines += ["", "## Not finished", "", "| run | task | method | seed |", "|---|---|---|---|"]
+        lines += [f"| `{r['name']}` | {r['task']} | {r['method']} | {r['seed']} |" for r in left]
+    return lines
 
 
 def _effect_lines(task: str, keys: list[tuple], cells: dict, values: list[str], by: str) -> list[str]:

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from llmhrl.analysis import stats
-from llmhrl.analysis.compare import NoRuns, _est_steps, _steps, cell_stats, comparison_rows
+from llmhrl.analysis.compare import NoRuns, _est_steps, _steps, cell_stats, comparison_rows, run_lines
 from llmhrl.analysis.figures import as_dirs, load_runs, unfinished_runs
 from llmhrl.errors import UserError
 
@@ -161,17 +161,7 @@ def versus_page(sweep, out: Path, against: str, command: str, name: str | None =
                          f"{c['iqm_success'].text()} | {_est_steps(c['iqm_steps'])} | {_steps(c['median_steps'])} | "
                          f"{ratio} | {pt} | {ps} |")
         lines.append("")
-    lines += ["## Every run", "",
-              "| task | learner | method | prior | seed | final success | steps to 90% | trained | wall s | code | run |",
-              "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r in rows:
-        s90 = "-" if r["steps_to_90"] is None else str(r["steps_to_90"])
-        wall = "-" if r["wall_s"] is None else f"{r['wall_s']:.0f}"
-        lines.append(f"| {r['task']} | {r['learner']} | {r['method']} | {r['prior']} | {r['seed']} | "
-                     f"{r['success']:.2f} | {s90} | {r['trained']} | {wall} | `{r['code_version']}` | `{r['run']}` |")
-    if left:
-        lines += ["", "## Not finished", "", "| run | task | method | seed |", "|---|---|---|---|"]
-        lines += [f"| `{r['name']}` | {r['task']} | {r['method']} | {r['seed']} |" for r in left]
+    lines += run_lines(rows, left)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     page = out / f"{name}.md"
