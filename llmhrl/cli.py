@@ -537,6 +537,26 @@ def results(
         _say_unfinished([d], task)
 
 
+@app.command()
+def retrace(
+    run: Path = typer.Argument(..., help="a finished run of the current code (its directory)"),
+    other: Path = typer.Argument(..., help="the finished run of an older code version it trained again"),
+    record: Path = typer.Option(None, help="a sweep directory: keep the retrace in its retraced.json, "
+                                           "which its results page reads (only an identical retrace)"),
+) -> None:
+    """Compare two runs of the same settings row for row (metrics.jsonl and the final evaluation,
+    timings and answer sources left out): identical records show that the older code version's
+    runs stand for the current code's. Exits 1 where they differ."""
+    from llmhrl.analysis.retrace import compare, record as keep, version_of
+
+    result = compare(run, other)
+    typer.echo(f"{run} ({version_of(run)}) against {other} ({version_of(other)}): {result.text()}")
+    if record is not None:
+        typer.echo(f"recorded in {keep(record, run, other, result)}")
+    if not result.identical:
+        raise typer.Exit(1)
+
+
 def _say_unfinished(sweep_dirs, task) -> None:
     """On stderr: the runs that no figure or table counts because they have not finished."""
     from llmhrl.analysis.figures import unfinished_runs
