@@ -45,7 +45,7 @@ def test_an_identical_retrace_is_recorded_and_named_on_the_page(tmp_path):
     page = versus_page(sweep, tmp_path / "out", "vanilla", command="CMD", readme=readme, reps=100,
                        figures=False).read_text()
     assert "`new5678` (1 runs) and `abc1234` (15 runs), whose training code `new5678` retraced" in page
-    assert "`new/unlock_reach_llmxhrl_smollm_seed0` against `sweep/unlock_reach_llmxhrl_smollm_seed0`" in page
+    assert "`new/unlock_reach_llmxhrl_smollm_seed0` against `sweep/unlock_reach_llmxhrl_smollm_seed0`, listed in" in page
     caption = readme.read_text()
     assert "at code version `new5678` (15 of them of an older version that it retraced" in caption
     assert "abc1234" not in caption

@@ -110,7 +110,10 @@ def versions_text(rows: list[dict], sweeps: list[Path]) -> str:
     for v in sorted(count, key=lambda v: (v in record, v)):
         text = f"`{v}` ({count[v]} runs)"
         if v in record:
-            shown = "; ".join(f"`{new}` against `{old}`" for old, new in record[v]["runs"])
+            pairs = record[v]["runs"]
+            where = next((d / "retraced.json" for d in sweeps if v in retraced(d)), None)
+            shown = (f"`{pairs[0][1]}` against `{pairs[0][0]}`" + (f" and {len(pairs) - 1} more pairs" if len(pairs) > 1 else "")
+                     + (f", listed in `{where}`" if where is not None else ""))
             text += (f", whose training code `{record[v]['by']}` retraced with identical metrics row "
                      f"for row and the same final evaluation ({shown})")
         parts.append(text)
