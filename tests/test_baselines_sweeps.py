@@ -304,3 +304,18 @@ def test_the_deployed_policy_curve_holds_each_evaluation_until_the_next(tmp_path
         lines[-1]["eval_success"] = 0.5
         (d / "metrics.jsonl").write_text("".join(json.dumps(r) + "\n" for r in lines))
     assert (tmp_path / "fig" / "unlock_reach.png") in make_figures(sweep, tmp_path / "fig")
+
+
+def test_a_prior_gets_figures_only_for_the_tasks_it_ran_on(tmp_path):
+    """Vanilla runs on a task that only one prior ran: the other prior's folder holds no figure of
+    vanilla alone under its name."""
+    sweep = tmp_path / "sweep"
+    for task in ("unlock_reach", "key_corridor_v0"):
+        _synthetic_run(sweep, task, "vanilla", 0, 0.2, [0.0, 0.5])
+        _synthetic_run(sweep, task, "llmxhrl", 0, 0.9, [0.0, 1.0], prior="minilm(all-MiniLM-L6-v2)")
+    _synthetic_run(sweep, "unlock_reach", "llmxhrl", 0, 0.8, [0.0, 1.0], prior="smollm(SmolLM2-135M-Instruct.Q4_1)")
+    make_figures(sweep, tmp_path / "fig")
+    minilm, smollm = tmp_path / "fig" / "minilm_all-MiniLM-L6-v2", tmp_path / "fig" / "smollm_SmolLM2-135M-Instruct.Q4_1"
+    assert (minilm / "unlock_reach.png").is_file() and (minilm / "key_corridor_v0.png").is_file()
+    assert (smollm / "unlock_reach.png").is_file()
+    assert not (smollm / "key_corridor_v0.png").exists() and not (smollm / "key_corridor_v0.md").exists()

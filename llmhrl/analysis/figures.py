@@ -513,7 +513,8 @@ def make_figures(root, out: Path, accuracy_fn=None, tasks=None, runs=None) -> li
         group = [r for r in runs if r["prior"] in (prior, None)]
         sub = out / _slug(prior) if len(priors) > 1 else out
         sub.mkdir(parents=True, exist_ok=True)
-        for task in sorted({r["task"] for r in group}):
+        # a prior's figures for the tasks it ran on (not vanilla alone, where it has no run)
+        for task in sorted({r["task"] for r in group if prior is None or r["prior"] == prior}):
             rs = [r for r in group if r["task"] == task]
             label = prior or "none"
             accuracy = accuracy_fn(task, rs) if accuracy_fn and prior else None
