@@ -115,3 +115,24 @@ def test_a_users_prior_is_named_as_its_runs_record_it(lm, kind):
 
     assert prior_kind("myrule", lm) == kind
     assert prior_kind("simulated0.1", True).startswith("not an LLM")
+
+
+def test_a_method_that_does_not_train_has_no_steps_to_hold_against(tmp_path):
+    """Oracle runs have an evaluation and no training rows: their success is compared, their steps
+    are not (no division by a median of zero steps, no 'fewer steps' for a method that never trained)."""
+    make_sweep(tmp_path / "sweep")
+    for task in ("unlock_reach", "key_corridor_v0"):
+        for seed in range(4):
+            d = fake_run(tmp_path / "sweep", task, "oracle", "minilm", seed, 1.0, None)
+            (d / "metrics.jsonl").unlink()
+            ev = json.loads((d / "eval.json").read_text())
+            (d / "eval.json").write_text(json.dumps({**ev, "train_env_steps": 0}))
+    page = versus_page(tmp_path / "sweep", tmp_path / "out", "vanilla", command="CMD", reps=100,
+                       figures=False).read_text()
+    rows = [ln.split(" | ") for ln in page.splitlines() if ln.startswith("| ppo | oracle |")]
+    per_task = [r for r in rows if len(r) == 11]
+    assert len(per_task) == 2 and len(rows) == 3  # each task, and across MiniGrid's two
+    for r in per_task:  # reached, IQM steps, median, ratio, P(fewer steps); P(higher success) is there
+        assert r[4] == "-" and r[6] == "- (does not train)" and r[7:10] == ["-", "-", "-"] and r[10] != "- |"
+    aggregate = next(r for r in rows if len(r) != 11)
+    assert aggregate[5] == "- (does not train)" and aggregate[6] == "- |"

@@ -90,6 +90,12 @@ def _groups(rows: list[dict]) -> dict[tuple, list[dict]]:
     return groups
 
 
+def _untrained(group: list[dict]) -> bool:
+    """A method that does not train (oracle: the state machine issues the sub-tasks), so has no
+    steps to 90% to hold against another's."""
+    return all(not r["trained"] for r in group)
+
+
 def _same_seeds(cells: list[list[dict]]) -> list[list[dict]]:
     """The rows of each task limited to the seeds every task has (rliable's matrix is runs x tasks)."""
     common = set.intersection(*({r["seed"] for r in c} for c in cells))
@@ -175,16 +181,18 @@ def versus_page(sweep, out: Path, against: str, command: str, name: str | None =
         for k in keys:
             c = cells[k]
             base = next((b for b in groups if b[0] == task and b[1] == k[1] and b[2] == against), None)
+            untrained = _untrained(groups[k])
             if k[2] == against or base is None:
                 ratio = pt = ps = "-"
             else:
                 cb = cells[base]
-                ratio = f"{cb['median_steps'] / c['median_steps']:.2f}"
-                pt = stats.probability_of_improvement(-c["steps"], -cb["steps"], reps).text()
+                ratio = "-" if untrained else f"{cb['median_steps'] / c['median_steps']:.2f}"
+                pt = "-" if untrained else stats.probability_of_improvement(-c["steps"], -cb["steps"], reps).text()
                 ps = stats.probability_of_improvement(c["success"], cb["success"], reps).text()
-            lines.append(f"| {k[1]} | {k[2]} | {k[3]} | {c['n']} | {c['reached']}/{c['n']} | "
-                         f"{c['iqm_success'].text()} | {_est_steps(c['iqm_steps'])} | {_steps(c['median_steps'])} | "
-                         f"{ratio} | {pt} | {ps} |")
+            reached, iqm_steps, median = ((f"{c['reached']}/{c['n']}", _est_steps(c['iqm_steps']), _steps(c['median_steps']))
+                                          if not untrained else ("-", "- (does not train)", "-"))
+            lines.append(f"| {k[1]} | {k[2]} | {k[3]} | {c['n']} | {reached} | "
+                         f"{c['iqm_success'].text()} | {iqm_steps} | {median} | {ratio} | {pt} | {ps} |")
         lines.append("")
     lines += run_lines(rows, left)
     out = Path(out)
@@ -222,8 +230,8 @@ def _profile_lines(rows, groups, out: Path, name: str, reps: int) -> list[str]:
     for env in sorted(envs):
         tasks = sorted(envs[env])
         budget = {t: max(r["trained"] for r in rows if r["task"] == t) for t in tasks}
-        methods = sorted({k[1:] for k in groups if k[0] in tasks and all((t, *k[1:]) in groups for t in tasks)},
-                         key=lambda k: (k[1] != "vanilla", k))
+        methods = sorted({k[1:] for k in groups if k[0] in tasks and all((t, *k[1:]) in groups for t in tasks)
+                          and not _untrained(groups[k])}, key=lambda k: (k[1] != "vanilla", k))
         if not methods:
             continue
         scores = {}
@@ -292,8 +300,10 @@ def _aggregate_lines(rows, groups, against: str, reps: int) -> list[str]:
             cols = _same_seeds([groups[(t, *m)] for t in tasks])
             succ = np.array([[r["success"] for r in c] for c in cols]).T
             steps = np.array([[_censored_one(r) / budget[t] for r in c] for t, c in zip(tasks, cols)]).T
-            row = [m[0], m[1], m[2], str(succ.shape[0]), stats.iqm(succ, reps).text(), stats.iqm(steps, reps).text()]
-            if m[1] == against or not all((t, *base) in groups for t in tasks):
+            untrained = all(_untrained(groups[(t, *m)]) for t in tasks)
+            row = [m[0], m[1], m[2], str(succ.shape[0]), stats.iqm(succ, reps).text(),
+                   "- (does not train)" if untrained else stats.iqm(steps, reps).text()]
+            if m[1] == against or untrained or not all((t, *base) in groups for t in tasks):
                 row.append("-")
             else:
                 bcols = _same_seeds([groups[(t, *base)] for t in tasks])
