@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections import defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -142,3 +143,28 @@ def record(sweep: Path, run: Path, other: Path, result: Retrace) -> Path:
     path = Path(sweep) / RECORD
     path.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
     return path
+
+
+def versions_text(rows: list[dict], sweeps: list[Path]) -> str:
+    """The code versions that trained the runs, with the count of each; an older version that
+    a run of another retraced identically (the sweep's ``retraced.json``) is named with the
+    version that retraced it and the runs that show it."""
+    count: dict[str, int] = defaultdict(int)
+    for r in rows:
+        count[str(r["code_version"])] += 1
+    record: dict[str, dict] = {}
+    for d in sweeps:
+        record.update(retraced(d))
+    parts = []
+    for v in sorted(count, key=lambda v: (v in record, v)):
+        text = f"`{v}` ({count[v]} runs)"
+        if v in record:
+            pairs = record[v]["runs"]
+            where = next((d / "retraced.json" for d in sweeps if v in retraced(d)), None)
+            shown = (f"`{pairs[0][1]}` against `{pairs[0][0]}`" + (f" and {len(pairs) - 1} more pairs" if len(pairs) > 1 else "")
+                     + (f", listed in `{where}`" if where is not None else ""))
+            text += (f", whose training code `{record[v]['by']}` retraced with identical metrics row "
+                     f"for row and the same final evaluation ({shown})")
+        parts.append(text)
+    return ("Runs trained by code version " + (parts[0] if len(parts) == 1 else
+            ", ".join(parts[:-1]) + " and " + parts[-1]) + ".")
