@@ -48,14 +48,15 @@ docs:
 
 # the records of the finished full-budget sweeps under multirun/ (a FAST=1 sweep's tiny runs are a
 # first look, not results) -> experiments/sweeps/<sweep>/: each run's config.yaml, eval.json,
-# metrics.jsonl and train.log, no checkpoint; docs-results reads them there
+# metrics.jsonl and train.log, no checkpoint, and the sweep's retraced.json; docs-results reads them there
 RESULT_SWEEPS = $(filter-out %_fast,$(wildcard $(ROOT)multirun/fig_* $(ROOT)multirun/prior_quality $(ROOT)multirun/learned_skills $(ROOT)multirun/learned_crafter $(ROOT)multirun/llm_prior $(ROOT)multirun/discount))
 records:
 	@test -n "$(strip $(RESULT_SWEEPS))" || { echo "records: no full-budget sweep under $(ROOT)multirun/"; exit 1; }
 	@cd $(ROOT) && for e in $$(find $(patsubst $(ROOT)%,%,$(RESULT_SWEEPS)) -name eval.json); do \
 	  d=$$(dirname $$e); t=experiments/sweeps/$${d#multirun/}; mkdir -p $$t; \
 	  cp $$d/config.yaml $$d/eval.json $$t/; for f in metrics.jsonl train.log; do [ ! -f $$d/$$f ] || cp $$d/$$f $$t/; done; \
-	done; echo "records of $(notdir $(RESULT_SWEEPS)) -> experiments/sweeps/"
+	done; for s in $(patsubst $(ROOT)%,%,$(RESULT_SWEEPS)); do [ ! -f $$s/retraced.json ] || cp $$s/retraced.json experiments/sweeps/$${s#multirun/}/; done; \
+	echo "records of $(notdir $(RESULT_SWEEPS)) -> experiments/sweeps/"
 
 # every generated results page and the README's results table, from the records committed under
 # experiments/sweeps/: the commands of experiments/sweeps/pages.txt, run from the checkout's top

@@ -74,11 +74,9 @@ def config_reference() -> str:
     return "\n".join(out)
 
 
-def generated_results(from_records: bool = True) -> str:
-    """The generated results pages made from the records committed under experiments/sweeps/
-    (``from_records``), or the others: pages of older code whose records were not kept."""
-    pages = [p for p in sorted((ROOT / "docs" / "results").glob("*.md"))
-             if ("experiments/sweeps/" in p.read_text().split("\n\n")[1]) == from_records]
+def generated_results() -> str:
+    """The generated results pages, each made from the records committed under experiments/sweeps/."""
+    pages = sorted((ROOT / "docs" / "results").glob("*.md"))
     if not pages:
         return "none."
     return ", ".join(f"[{p.stem}](results/{p.name})" for p in pages) + "."
@@ -87,8 +85,6 @@ def generated_results(from_records: bool = True) -> str:
 def on_page_markdown(markdown: str, page, config, files) -> str:
     if "{{ generated_results }}" in markdown:
         markdown = markdown.replace("{{ generated_results }}", generated_results())
-    if "{{ older_results }}" in markdown:
-        markdown = markdown.replace("{{ older_results }}", generated_results(from_records=False))
     if "{{ cli_reference }}" in markdown:
         markdown = markdown.replace("{{ cli_reference }}", cli_reference())
     if "{{ config_reference }}" in markdown:

@@ -45,10 +45,10 @@ def test_every_page_and_the_readme_table_are_made_again_from_the_committed_recor
         assert made == committed, f"docs/results/{name}.md differs from what `{cmd}` makes: run `make docs-results`"
     assert (copy / "README.md").read_text() == (ROOT / "README.md").read_text(), \
         "the README's results table differs from what its command makes: run `make docs-results`"
-    # a page the manifest does not name is not made from committed records
-    generated = {p.stem for p in (ROOT / "docs" / "results").glob("*.md")
-                 if "experiments/sweeps/" in p.read_text().split("\n\n")[1]}
-    assert generated == set(pages), "a page says it comes from experiments/sweeps/ but pages.txt does not make it"
+    # every page of docs/results/ is one that the manifest makes from committed records
+    on_disk = {p.stem for p in (ROOT / "docs" / "results").glob("*.md")}
+    assert on_disk - set(pages) == set(), \
+        f"docs/results/ holds pages that no command of pages.txt makes: {sorted(on_disk - set(pages))}"
     assert before  # the copy held the committed pages to compare against
 
 

@@ -11,7 +11,7 @@ hydra:
       task: unlock_reach
       method: llmxhrl,saycan,vanilla
       prior.error_rate: 0.0,0.05,0.1,0.2,0.3
-      seed: range(3)
+      seed: range(5)
   sweep:
     dir: multirun/prior_quality
     subdir: ${task.name}_${method.name}_${prior_tag:${prior.name},${prior.error_rate},${method.use_prior},${oc.select:prior.answers,soft}}_seed${seed}
