@@ -6,7 +6,7 @@
 #   llmhrl train -m experiment=discount task=unlock_reach
 #   llmhrl train -m experiment=discount task=key_corridor_v1 seed='range(3)'
 #   llmhrl train -m experiment=discount env=uarm learner=qlearning task=swap_blocks seed='range(20)'
-#   llmhrl train -m experiment=discount env=skillhack learner=impala task=battle seed='range(3)'
+#   llmhrl train -m experiment=discount env=skillhack learner=impala task=battle
 # then   llmhrl results multirun/discount --by learner.discount --out docs/results
 hydra:
   sweeper:

@@ -15,9 +15,9 @@ lr_decay: true        # anneal lr linearly to 0 over the budget, as IMPALA does
 gamma: 0.99           # per primitive step (discount: smdp) or per decision (discount: decision)
 discount: smdp       # the next value's discount after an option of k primitive steps: smdp gamma**k,
                      # decision gamma (one per high-level decision; llmhrl/learners/discount.py);
-                     # SkillHack, 3 seeds (docs/results/discount.md): the one difference these seeds
-                     # show is llmxhrl [minilm] on Battle, slower per decision (90% at 62k against
-                     # 38k); vanilla and simulated(0.1) are within noise either way, so smdp is kept
+                     # SkillHack, 5 seeds (docs/results/discount.md): no difference these seeds can
+                     # show (every P of decision against smdp has a CI holding 0.5; llmxhrl [minilm]
+                     # on Battle reaches 90% at a median 64k per decision against 38k), so smdp is kept
 rho_thresh: 1.0       # V-trace rho-bar (clips the importance ratio of the TD error)
 c_thresh: 1.0         # V-trace c-bar (clips the trace)
 entropy_coeff: 0.01   # entropy bonus

@@ -1,3 +1,19 @@
+seed: 2
+train:
+  env_steps: 100000
+  episodes: null
+  device: auto
+  torch_threads: 1
+  checkpoint_every: 5
+  checkpoint_interval_s: 30.0
+  progress: false
+  force: false
+eval:
+  episodes: 100
+  greedy: false
+  batch: 16
+  every: 0
+  every_episodes: 20
 env:
   name: skillhack
   skill_budget: 40
@@ -5,6 +21,7 @@ env:
   time_obs: false
   game:
     max_steps: 300
+  robot: null
   prompt:
     preamble: 'You are a NetHack Agent equipped with the following skills:
 
@@ -85,6 +102,8 @@ task:
   name: frozen_lava_cross
   env: skillhack
   env_steps: 100000
+  episodes: null
+  max_decisions: null
 method:
   name: vanilla
   use_prior: false
@@ -97,50 +116,34 @@ method:
     end: 0.0
     end_frac: 1.0
 prior:
-  name: minilm
-  done_rank: 2
-  constraint_threshold: 0.75
-  yes_margin: 0.05
+  name: simulated
+  error_rate: 0.1
+  seed: 0
+  answers: soft
 learner:
-  name: impala
   lr: 0.0005
-  num_actors: 2
   num_envs: 8
   rollout_len: 16
   epochs: 2
   minibatch_size: 64
-  normalize_advantage: true
-  lr_decay: true
   gamma: 0.99
   discount: smdp
-  rho_thresh: 1.0
-  c_thresh: 1.0
   entropy_coeff: 0.01
   critic_coeff: 0.5
   max_grad_norm: 0.5
   hidden: 256
   embed_dim: 8
   word_dim: 16
-  skill_head: true
   head_hidden: 64
+  skill_head: true
   bootstrap_truncated: true
+  num_actors: 2
+  rho_thresh: 1.0
+  c_thresh: 1.0
+  normalize_advantage: true
+  lr_decay: true
+  name: impala
 skills:
   name: planner
 logger:
   name: jsonl
-seed: 2
-train:
-  env_steps: 100000
-  episodes: null
-  device: auto
-  torch_threads: 1
-  checkpoint_every: 5
-  checkpoint_interval_s: 30
-  progress: false
-  force: false
-eval:
-  episodes: 100
-  greedy: false
-  batch: 16
-  every: 0
-  every_episodes: 20

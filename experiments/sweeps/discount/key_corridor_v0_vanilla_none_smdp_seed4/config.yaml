@@ -1,8 +1,26 @@
+seed: 4
+train:
+  env_steps: 300000
+  episodes: null
+  device: auto
+  torch_threads: 1
+  checkpoint_every: 5
+  checkpoint_interval_s: 30.0
+  progress: false
+  force: false
+eval:
+  episodes: 100
+  greedy: false
+  batch: 16
+  every: 0
+  every_episodes: 20
 env:
   name: minigrid
   skill_budget: 64
   max_decisions: 24
   time_obs: false
+  game: null
+  robot: null
   prompt:
     preamble: 'You are a 2D maze-solving agent with access to a variety of low-level
       skills such as {skills}... Answer each question with one word: Yes or No.'
@@ -39,6 +57,8 @@ task:
   name: key_corridor_v0
   env: minigrid
   env_steps: 300000
+  episodes: null
+  max_decisions: null
 method:
   name: vanilla
   use_prior: false
@@ -55,8 +75,8 @@ prior:
   done_rank: 2
   constraint_threshold: 0.75
   yes_margin: 0.05
+  answers: soft
 learner:
-  name: ppo
   lr: 0.0003
   num_envs: 16
   rollout_len: 32
@@ -64,34 +84,19 @@ learner:
   minibatch_size: 256
   gamma: 0.99
   discount: smdp
-  gae_lambda: 0.95
-  clip_epsilon: 0.2
   entropy_coeff: 0.01
   critic_coeff: 0.5
   max_grad_norm: 0.5
   hidden: 256
   embed_dim: 8
   word_dim: 16
-  skill_head: true
   head_hidden: 64
+  skill_head: true
   bootstrap_truncated: true
+  gae_lambda: 0.95
+  clip_epsilon: 0.2
+  name: ppo
 skills:
   name: planner
 logger:
   name: jsonl
-seed: 4
-train:
-  env_steps: 300000
-  episodes: null
-  device: auto
-  torch_threads: 1
-  checkpoint_every: 5
-  checkpoint_interval_s: 30
-  progress: false
-  force: false
-eval:
-  episodes: 100
-  greedy: false
-  batch: 16
-  every: 0
-  every_episodes: 20

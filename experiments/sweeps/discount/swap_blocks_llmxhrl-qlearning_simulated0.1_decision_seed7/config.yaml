@@ -1,3 +1,19 @@
+seed: 7
+train:
+  env_steps: null
+  episodes: 100
+  device: auto
+  torch_threads: 1
+  checkpoint_every: 5
+  checkpoint_interval_s: 30.0
+  progress: false
+  force: false
+eval:
+  episodes: 100
+  greedy: false
+  batch: 16
+  every: 0
+  every_episodes: 20
 env:
   name: uarm
   skill_budget: 4
@@ -63,7 +79,9 @@ env:
 task:
   name: swap_blocks
   env: uarm
+  env_steps: null
   episodes: 100
+  max_decisions: null
 method:
   name: llmxhrl
   use_prior: true
@@ -79,30 +97,15 @@ prior:
   name: simulated
   error_rate: 0.1
   seed: 0
+  answers: soft
 learner:
-  name: qlearning
   alpha: 0.5
   gamma: 0.95
-  discount: decision
   temperature: 0.1
   state_key: state
+  discount: decision
+  name: qlearning
 skills:
   name: planner
 logger:
   name: jsonl
-seed: 7
-train:
-  env_steps: null
-  episodes: 100
-  device: auto
-  torch_threads: 1
-  checkpoint_every: 5
-  checkpoint_interval_s: 30
-  progress: false
-  force: false
-eval:
-  episodes: 100
-  greedy: false
-  batch: 16
-  every: 0
-  every_episodes: 20
