@@ -145,6 +145,16 @@ def record(sweep: Path, run: Path, other: Path, result: Retrace) -> Path:
     return path
 
 
+def retraced_all(sweeps: list[Path]) -> dict[str, dict]:
+    """:func:`retraced` of several sweep directories in one mapping (a later directory's entry
+    for a version wins), each entry with ``"where"``: the file it came from."""
+    out: dict[str, dict] = {}
+    for d in sweeps:
+        for v, entry in retraced(d).items():
+            out[v] = {**entry, "where": Path(d) / RECORD}
+    return out
+
+
 def versions_text(rows: list[dict], sweeps: list[Path]) -> str:
     """The code versions that trained the runs, with the count of each; an older version that
     a run of another retraced identically (the sweep's ``retraced.json``) is named with the
@@ -152,17 +162,14 @@ def versions_text(rows: list[dict], sweeps: list[Path]) -> str:
     count: dict[str, int] = defaultdict(int)
     for r in rows:
         count[str(r["code_version"])] += 1
-    record: dict[str, dict] = {}
-    for d in sweeps:
-        record.update(retraced(d))
+    record = retraced_all(sweeps)
     parts = []
     for v in sorted(count, key=lambda v: (v in record, v)):
         text = f"`{v}` ({count[v]} runs)"
         if v in record:
             pairs = record[v]["runs"]
-            where = next((d / "retraced.json" for d in sweeps if v in retraced(d)), None)
             shown = (f"`{pairs[0][1]}` against `{pairs[0][0]}`" + (f" and {len(pairs) - 1} more pairs" if len(pairs) > 1 else "")
-                     + (f", listed in `{where}`" if where is not None else ""))
+                     + f", listed in `{record[v]['where']}`")
             text += (f", whose training code `{record[v]['by']}` retraced with identical metrics row "
                      f"for row and the same final evaluation ({shown})")
         parts.append(text)
