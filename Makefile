@@ -60,9 +60,11 @@ records:
 
 # every generated results page and the README's results table, from the records committed under
 # experiments/sweeps/: the commands of experiments/sweeps/pages.txt, run from the checkout's top
+# (RESULTS_ARGS=--no-figures: the pages and the table only, as the regeneration test makes them)
+RESULTS_ARGS ?=
 docs-results:
 	@cd $(ROOT) && grep -v '^#' experiments/sweeps/pages.txt | grep . | while read -r cmd; do \
-	  echo "$$cmd"; eval "$(BIN)/$$cmd" > /dev/null || exit 1; done
+	  echo "$$cmd"; eval "$(BIN)/$$cmd $(RESULTS_ARGS)" > /dev/null || exit 1; done
 
 # the shipped model's answers in the shared cache (from the figure sweeps) -> llmhrl/priors/shipped/smollm/,
 # as one more shard holding the answers that none of the shipped ones has (the repository grows by

@@ -485,13 +485,23 @@ def results(
                                            "IQM, bootstrap CIs and probability of improvement"),
     readme: Path = typer.Option(None, help="with --against: also write the front page's table between "
                                            "this file's results markers"),
+    figures: bool = typer.Option(True, "--figures/--no-figures",
+                                 help="write the figure files; --no-figures writes the same pages and "
+                                      "tables only (what the regeneration test compares)"),
 ) -> None:
     """Results pages for the docs, generated from runs: per sweep a markdown page with the
     figures and tables of `llmhrl plot` and every run's eval.json numbers, naming the command
     and the code version that produced them."""
-    from llmhrl.analysis.results import results_page
+    from llmhrl.analysis.figures import figure_files
 
     _at_least_one("--episodes", episodes)
+    with figure_files(figures):
+        _results(sweep_dirs, out, made_by, accuracy, episodes, page, task, by, against, readme)
+
+
+def _results(sweep_dirs, out, made_by, accuracy, episodes, page, task, by, against, readme) -> None:
+    from llmhrl.analysis.results import results_page
+
     out.mkdir(parents=True, exist_ok=True)
     if readme is not None and not against:
         raise UserError("--readme writes the table of an --against page: give --against vanilla too")

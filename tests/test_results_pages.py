@@ -2,6 +2,7 @@
 committed under experiments/sweeps/ by `make docs-results`: any difference from the committed
 text fails, so no number in the docs or the README drifts from the runs it came from."""
 
+import re
 import shutil
 import subprocess
 import sys
@@ -34,7 +35,7 @@ def test_every_page_and_the_readme_table_are_made_again_from_the_committed_recor
     shutil.copy(ROOT / "README.md", copy / "README.md")
     before = {p: p.read_text() for p in (copy / "docs" / "results").glob("*.md")}
     r = subprocess.run(["make", "-f", str(ROOT / "Makefile"), f"ROOT={copy}/", f"VENV={Path(sys.executable).parents[1]}",
-                        "docs-results"], capture_output=True, text=True, timeout=900)
+                        "RESULTS_ARGS=--no-figures", "docs-results"], capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     pages = [page_of(c) for c in commands()]
     assert pages, "experiments/sweeps/pages.txt names no page"
@@ -50,6 +51,11 @@ def test_every_page_and_the_readme_table_are_made_again_from_the_committed_recor
     assert on_disk - set(pages) == set(), \
         f"docs/results/ holds pages that no command of pages.txt makes: {sorted(on_disk - set(pages))}"
     assert before  # the copy held the committed pages to compare against
+    # the markdown only: --no-figures drew no figure file, and its pages name the committed ones
+    assert not list((copy / "docs" / "results").rglob("*.png"))
+    for name in pages:
+        for link in re.findall(r"!\[[^]]*\]\(([^)]+)\)", (ROOT / "docs" / "results" / f"{name}.md").read_text()):
+            assert (ROOT / "docs" / "results" / link).is_file(), f"docs/results/{name}.md links {link}, not committed"
 
 
 def test_each_command_of_the_manifest_reads_committed_records():

@@ -136,3 +136,16 @@ def test_a_method_that_does_not_train_has_no_steps_to_hold_against(tmp_path):
         assert r[4] == "-" and r[6] == "- (does not train)" and r[7:10] == ["-", "-", "-"] and r[10] != "- |"
     aggregate = next(r for r in rows if len(r) != 11)
     assert aggregate[5] == "- (does not train)" and aggregate[6] == "- |"
+
+
+def test_no_figures_writes_the_same_page_and_no_figure_file(tmp_path):
+    make_sweep(tmp_path / "sweep")
+    pages = {}
+    for flag in ("--figures", "--no-figures"):
+        out = tmp_path / flag.strip("-")
+        r = run_cli("results", str(tmp_path / "sweep"), "--against", "vanilla", "--out", str(out), "--no-accuracy", flag)
+        assert r.returncode == 0, r.stdout + r.stderr
+        pages[flag] = ((out / "sweep.md").read_text().replace(str(out), "OUT"), sorted(out.rglob("*.png")))
+    (with_text, with_png), (without_text, without_png) = pages["--figures"], pages["--no-figures"]
+    assert with_png and not without_png
+    assert "![" in without_text and without_text == with_text

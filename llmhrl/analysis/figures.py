@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import json
 from collections import defaultdict
+from contextlib import contextmanager
+from contextvars import ContextVar
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +38,20 @@ def _label(m: str) -> str:
 
 
 PRIOR_METHODS = ("llmxhrl", "saycan")  # the methods that ask a prior
+
+_WRITE_FIGURES: ContextVar[bool] = ContextVar("write_figures", default=True)
+
+
+@contextmanager
+def figure_files(write: bool):
+    """Within it, ``write=False`` draws no figure file: every page and table comes out the same,
+    naming the files a run with figures writes (``llmhrl results --no-figures``, which the
+    regeneration test uses, since it compares the markdown only)."""
+    token = _WRITE_FIGURES.set(write)
+    try:
+        yield
+    finally:
+        _WRITE_FIGURES.reset(token)
 
 
 def base_method(m: str) -> str:
@@ -236,8 +252,11 @@ def _save(fig, stem: Path) -> list[Path]:
     runs give the same files."""
     import matplotlib.pyplot as plt
 
-    fig.tight_layout()
     paths = [stem.with_name(stem.name + ".png"), stem.with_name(stem.name + ".pdf")]
+    if not _WRITE_FIGURES.get():
+        plt.close(fig)
+        return paths
+    fig.tight_layout()
     for p in paths:
         fig.savefig(p, dpi=150, metadata={"CreationDate": None} if p.suffix == ".pdf" else None)
     plt.close(fig)

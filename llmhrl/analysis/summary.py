@@ -48,7 +48,9 @@ def run_config(run_dir: Path) -> dict:
     import yaml
 
     path = Path(run_dir) / "config.yaml"
-    return (yaml.safe_load(path.read_text()) or {}) if path.exists() else {}
+    # libyaml's safe loader where PyYAML has it: the same dict, about 10x faster over a sweep's configs
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+    return (yaml.load(path.read_text(), Loader=loader) or {}) if path.exists() else {}
 
 
 def summarize(run_dir: Path) -> dict:
