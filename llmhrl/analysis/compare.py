@@ -33,6 +33,20 @@ class NoRuns(UserError):
     """No run to compare, or a run without the setting compared."""
 
 
+def page_runs(sweep, name: str | None, tasks) -> tuple[list[Path], str, list[dict]]:
+    """A page's sweep directories, its name (the one directory's by default) and their finished
+    runs; NoRuns where none has finished."""
+    sweeps = as_dirs(sweep)
+    if name is None:
+        if len(sweeps) > 1:
+            raise ValueError("a page over several directories needs its name (--page NAME)")
+        name = sweeps[0].name
+    runs = load_runs(sweeps, tasks)
+    if not runs:
+        raise NoRuns(f"no finished run (eval.json) under {', '.join(map(str, sweeps))}")
+    return sweeps, name, runs
+
+
 def _prior(run: dict, cfg: dict) -> str:
     method = cfg.get("method") or {}
     prior = cfg.get("prior") or {}
@@ -87,14 +101,7 @@ def comparison_page(sweep, out: Path, by: str, command: str, name: str | None = 
                     reps: int = stats.REPS) -> Path:
     """Write ``out/<name>.md`` (the sweep directory's name by default) comparing the values of
     ``by`` over the sweep's finished runs."""
-    sweeps = as_dirs(sweep)
-    if name is None:
-        if len(sweeps) > 1:
-            raise ValueError("a page over several directories needs its name (--page NAME)")
-        name = sweeps[0].name
-    runs = load_runs(sweeps, tasks)
-    if not runs:
-        raise NoRuns(f"no finished run (eval.json) under {', '.join(map(str, sweeps))}")
+    sweeps, name, runs = page_runs(sweep, name, tasks)
     rows = comparison_rows(runs, by)
     values = sorted({r["by"] for r in rows})
     groups: dict[tuple, dict[str, list[dict]]] = defaultdict(lambda: defaultdict(list))

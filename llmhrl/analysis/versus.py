@@ -30,8 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from llmhrl.analysis import stats
-from llmhrl.analysis.compare import NoRuns, _est_steps, _steps, cell_stats, comparison_rows, run_lines
-from llmhrl.analysis.figures import as_dirs, load_runs, unfinished_runs
+from llmhrl.analysis.compare import NoRuns, _est_steps, page_runs, _steps, cell_stats, comparison_rows, run_lines
+from llmhrl.analysis.figures import unfinished_runs
 from llmhrl.analysis.retrace import retraced_all, versions_text
 from llmhrl.errors import UserError
 
@@ -110,14 +110,7 @@ def versus_page(sweep, out: Path, against: str, command: str, name: str | None =
     ``figures``: also each task's curves under every prior and, with ``accuracy_fn`` (see
     :func:`llmhrl.analysis.figures.make_figures`), success against each prior's information, in
     ``out/<name>/``."""
-    sweeps = as_dirs(sweep)
-    if name is None:
-        if len(sweeps) > 1:
-            raise ValueError("a page over several directories needs its name (--page NAME)")
-        name = sweeps[0].name
-    runs = load_runs(sweeps, tasks)
-    if not runs:
-        raise NoRuns(f"no finished run (eval.json) under {', '.join(map(str, sweeps))}")
+    sweeps, name, runs = page_runs(sweep, name, tasks)
     rows = _rows(runs)
     groups = _groups(rows)
     for task in sorted({r["task"] for r in rows}):
