@@ -120,7 +120,9 @@ def test_results_page_numbers_are_the_runs_eval_json(tmp_path):
     (other / "eval.json").write_text(json.dumps({**ev, "seed": 7}))
     both = results_page([sweep, tmp_path / "other"], tmp_path / "docs", command="c", name="both").read_text()
     assert "from 5 runs in" in both and "`other/vanilla_seed7`" in both
-    with pytest.raises(FileNotFoundError, match="no finished runs"):
+    from llmhrl.analysis.compare import NoRuns
+
+    with pytest.raises(NoRuns, match="no finished run"):
         results_page([sweep, tmp_path / "other"], tmp_path / "docs", command="c", name="x", tasks=["battle"])
     # the same run in two directories: which one counts is for the user to say
     shutil.copytree(next(sweep.glob("*vanilla*seed1")), tmp_path / "other" / "again")

@@ -11,7 +11,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from llmhrl.analysis.figures import as_dirs, load_runs, make_figures, unfinished_runs
+from llmhrl.analysis.compare import page_runs
+from llmhrl.analysis.figures import make_figures, unfinished_runs
+from llmhrl.analysis.retrace import versions_text
 from llmhrl.analysis.summary import natural_key, progress, steps_to_success
 
 
@@ -36,16 +38,11 @@ def results_page(sweep, out: Path, command: str, made_by: str | None = None, acc
     """Write ``out/<name>.md`` and its figures under ``out/<name>/``: the runs of one sweep
     directory (``name``: its own by default), or of several together (then ``name`` is needed),
     only those of ``tasks`` where given."""
-    sweeps = as_dirs(sweep)
-    if name is None:
-        if len(sweeps) > 1:
-            raise ValueError("a page over several directories needs its name (--page NAME)")
-        name = sweeps[0].name
+    sweeps, name, runs = page_runs(sweep, name, tasks)
     out = Path(out)
-    runs = load_runs(sweeps, tasks)
     img = out / name
-    written = make_figures(sweeps, img, accuracy_fn, tasks, runs=runs)  # raises if there are none
-    trained_by = sorted({str(r["eval"].get("code_version")) for r in runs})
+    written = make_figures(sweeps, img, accuracy_fn, tasks, runs=runs)
+    trained_by = {str(r["eval"].get("code_version")) for r in runs}
     left = unfinished_runs(sweeps, tasks)
     where = ", ".join(f"`{d}`" for d in sweeps) + (f" (task {', '.join(tasks)})" if tasks else "")
     lines = [f"# Results: `{name}`", "",
@@ -53,8 +50,8 @@ def results_page(sweep, out: Path, command: str, made_by: str | None = None, acc
              f"in {where}"
              + (f" ({len(left)} more not finished, in no table or figure: [Not finished](#not-finished))"
                 if left else "")
-             + f". Runs trained by code version {', '.join(f'`{v}`' for v in trained_by)}"
-             + (" (`None`: before runs recorded it)" if "None" in trained_by else "") + ".", ""]
+             + ". " + versions_text([{"code_version": r["eval"].get("code_version")} for r in runs], sweeps)
+             + (" (`None`: before runs recorded it.)" if "None" in trained_by else ""), ""]
     if made_by:
         lines += [f"The sweep was made by `{made_by}`.", ""]
     priors = sorted({str(r["prior"]) for r in runs if r["prior"]})
