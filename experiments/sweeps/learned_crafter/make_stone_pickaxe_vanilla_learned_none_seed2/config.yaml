@@ -1,3 +1,19 @@
+seed: 2
+train:
+  env_steps: 500000
+  episodes: null
+  device: auto
+  torch_threads: 1
+  checkpoint_every: 5
+  checkpoint_interval_s: 30.0
+  progress: false
+  force: false
+eval:
+  episodes: 100
+  greedy: false
+  batch: 16
+  every: 50000
+  every_episodes: 30
 env:
   name: crafter
   skill_budget: 120
@@ -10,6 +26,7 @@ env:
     zombie_rate: 0.3
     skeleton_rate: 1.0
     fast_worldgen: true
+  robot: null
   prompt:
     preamble: 'You are an agent in Crafter, a 2D version of Minecraft, with access
       to a variety of low-level skills such as {skills}... Answer each question with
@@ -52,6 +69,8 @@ task:
   name: make_stone_pickaxe
   env: crafter
   env_steps: 500000
+  episodes: null
+  max_decisions: null
 method:
   name: vanilla
   use_prior: false
@@ -68,25 +87,27 @@ prior:
   done_rank: 2
   constraint_threshold: 0.75
   yes_margin: 0.05
+  answers: soft
 learner:
-  name: ppo
   lr: 0.0003
   num_envs: 16
   rollout_len: 32
   epochs: 4
   minibatch_size: 256
   gamma: 0.997
-  gae_lambda: 0.95
-  clip_epsilon: 0.2
+  discount: smdp
   entropy_coeff: 0.01
   critic_coeff: 0.5
   max_grad_norm: 0.5
   hidden: 256
   embed_dim: 8
   word_dim: 16
-  skill_head: true
   head_hidden: 64
+  skill_head: true
   bootstrap_truncated: false
+  gae_lambda: 0.95
+  clip_epsilon: 0.2
+  name: ppo
 skills:
   name: learned
   weights: null
@@ -159,19 +180,3 @@ skills:
       eval_episodes: 200
 logger:
   name: jsonl
-seed: 2
-train:
-  env_steps: 500000
-  episodes: null
-  device: auto
-  torch_threads: 1
-  checkpoint_every: 5
-  checkpoint_interval_s: 30
-  progress: false
-  force: false
-eval:
-  episodes: 100
-  greedy: false
-  batch: 16
-  every: 50000
-  every_episodes: 30
