@@ -8,6 +8,7 @@ app. ``llmhrl train --help`` is Hydra's help, which lists every config group and
 from __future__ import annotations
 
 import json
+import shlex
 import sys
 from pathlib import Path
 
@@ -511,7 +512,7 @@ def _results(sweep_dirs, out, made_by, accuracy, episodes, page, task, by, again
         from llmhrl.analysis.versus import versus_page
 
         tasks = "".join(f" --task {t}" for t in task or [])
-        command = (f"llmhrl results {' '.join(map(str, sweep_dirs))} --against {against}"
+        command = (f"llmhrl results {' '.join(map(str, sweep_dirs))} --against {shlex.quote(against)}"
                    f"{f' --page {page}' if page else ''}{tasks} --out {out}"
                    f"{f' --readme {readme}' if readme else ''}")
         name = page or (sweep_dirs[0].name if len(sweep_dirs) == 1 else None)

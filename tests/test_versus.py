@@ -149,3 +149,36 @@ def test_no_figures_writes_the_same_page_and_no_figure_file(tmp_path):
     (with_text, with_png), (without_text, without_png) = pages["--figures"], pages["--no-figures"]
     assert with_png and not without_png
     assert "![" in without_text and without_text == with_text
+
+
+def test_a_baseline_that_asks_a_prior_is_held_against_per_task_and_across_the_env(tmp_path):
+    """--against llmxhrl (its one prior, smollm, the baseline): vanilla's P over it, per task and in
+    the environment's aggregate, the same as rliable's on those steps."""
+    reach = make_sweep(tmp_path / "sweep")
+    page = versus_page(tmp_path / "sweep", tmp_path / "docs", "llmxhrl", command="CMD", reps=300,
+                       figures=False).read_text()
+    van = np.array([80_000, 90_000, 100_000, 100_000.0])
+    ll = np.array(reach["llmxhrl"], float)
+    per_task = stats.probability_of_improvement(-van, -ll, reps=300)
+    assert per_task.value < 0.5
+    assert f"| {per_task.text()} |" in page.split("## UnlockReach")[1].split("##")[0]
+    agg = page.split("## MiniGrid: across")[1].split("##")[0]
+    p = stats.probability_of_improvement(-np.stack([van, van], 1) / 1e5, -np.stack([ll, ll], 1) / 1e5, reps=300)
+    assert f"| ppo | vanilla | none | 4 | 0.80 [0.80, 0.80] | {stats.iqm(np.stack([van, van], 1) / 1e5, 300).text()} | {p.text()} |" in agg
+    assert "| ppo | llmxhrl | smollm | 4 | 1.00 [1.00, 1.00] |" in agg and agg.count(" | - |") == 1
+
+
+def test_a_missing_baseline_names_the_methods_a_task_has_under_that_name(tmp_path):
+    """On the learned skills vanilla is `vanilla+learned skills`: --against vanilla says so."""
+    from llmhrl.analysis.versus import MissingBaseline
+
+    for method, prior in (("vanilla", "none"), ("llmxhrl", "minilm")):
+        for seed in range(2):
+            d = fake_run(tmp_path / "sweep", "make_stone_pickaxe", method, prior, seed, 0.9, 50_000, env="crafter")
+            cfg = yaml.safe_load((d / "config.yaml").read_text())
+            (d / "config.yaml").write_text(yaml.safe_dump({**cfg, "skills": {"name": "learned"}}))
+    with pytest.raises(MissingBaseline, match=r"its methods here: vanilla\+learned skills \(--against 'vanilla\+learned skills'\)"):
+        versus_page(tmp_path / "sweep", tmp_path / "docs", "vanilla", command="CMD", reps=100, figures=False)
+    page = versus_page(tmp_path / "sweep", tmp_path / "docs", "vanilla+learned skills", command="CMD", reps=100,
+                       figures=False).read_text()
+    assert "| ppo | llmxhrl+learned skills | minilm | 2 |" in page

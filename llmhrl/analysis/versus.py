@@ -115,8 +115,10 @@ def versus_page(sweep, out: Path, against: str, command: str, name: str | None =
     groups = _groups(rows)
     for task in sorted({r["task"] for r in rows}):
         if not any(k[0] == task and k[2] == against for k in groups):
+            methods = sorted({k[2] for k in groups if k[0] == task and k[2].startswith(against)})
+            named = f"; its methods here: {', '.join(methods)} (--against '{methods[0]}')" if methods else ""
             raise MissingBaseline(f"task {task} has no finished {against} run to hold the others against; "
-                                  f"run it (method={against}) or leave the task out (--task)")
+                                  f"run it (method={against}) or leave the task out (--task){named}")
     left = unfinished_runs(sweeps, tasks)
     where = ", ".join(f"`{d}`" for d in sweeps)
     cells = {k: cell_stats(v, reps) for k, v in groups.items()}
@@ -148,7 +150,7 @@ def versus_page(sweep, out: Path, against: str, command: str, name: str | None =
                   "|---|---|---|---|---|---|---|---|---|---|---|"]
         for k in keys:
             c = cells[k]
-            base = next((b for b in groups if b[0] == task and b[1] == k[1] and b[2] == against), None)
+            base = baseline_key(groups, task, k[1], against)
             untrained = _untrained(groups[k])
             if k[2] == against or base is None:
                 ratio = pt = ps = "-"
@@ -248,6 +250,14 @@ def _figure_lines(sweeps, runs, out: Path, name: str, tasks, accuracy_fn) -> lis
     return lines
 
 
+def baseline_key(groups, task: str, learner: str, against: str) -> tuple | None:
+    """The baseline's group on ``task`` under ``learner``: its one prior (vanilla's ``none``, or
+    the one prior of a baseline that asks one, ``--against llmxhrl``); of several, the one without
+    a prior, else None (which of them is the baseline is not the page's to guess)."""
+    keys = [k for k in groups if k[0] == task and k[1] == learner and k[2] == against]
+    return keys[0] if len(keys) == 1 else next((k for k in keys if k[3] == "none"), None)
+
+
 def _aggregate_lines(rows, groups, against: str, reps: int) -> list[str]:
     """Per environment with two or more tasks: rliable's aggregates over its tasks."""
     envs = defaultdict(set)
@@ -262,17 +272,17 @@ def _aggregate_lines(rows, groups, against: str, reps: int) -> list[str]:
         for m in methods:
             if not all((t, *m) in groups for t in tasks):
                 continue
-            base = (m[0], against, "none")
+            bases = [baseline_key(groups, t, m[0], against) for t in tasks]
             cols = _same_seeds([groups[(t, *m)] for t in tasks])
             succ = np.array([[r["success"] for r in c] for c in cols]).T
             steps = np.array([[_censored_one(r) / budget[t] for r in c] for t, c in zip(tasks, cols)]).T
             untrained = all(_untrained(groups[(t, *m)]) for t in tasks)
             row = [m[0], m[1], m[2], str(succ.shape[0]), stats.iqm(succ, reps).text(),
                    "- (does not train)" if untrained else stats.iqm(steps, reps).text()]
-            if m[1] == against or untrained or not all((t, *base) in groups for t in tasks):
+            if m[1] == against or untrained or None in bases:
                 row.append("-")
             else:
-                bcols = _same_seeds([groups[(t, *base)] for t in tasks])
+                bcols = _same_seeds([groups[b] for b in bases])
                 bsteps = np.array([[_censored_one(r) / budget[t] for r in c] for t, c in zip(tasks, bcols)]).T
                 row.append(stats.probability_of_improvement(-steps, -bsteps, reps).text())
             table.append("| " + " | ".join(row) + " |")
@@ -326,8 +336,8 @@ def readme_table(rows, groups, cells, against: str, command: str, versions: list
                 txt += f" ({c['reached']} of {c['n']})"
             elif c["n"] < n:
                 txt += f" ({c['n']} seed{'s' if c['n'] > 1 else ''})"
-            base = (task, learner, against, "none")
-            if m != against and base in cells:
+            base = baseline_key(groups, task, learner, against)
+            if m != against and base is not None:
                 txt += f", P {stats.probability_of_improvement(-c['steps'], -cells[base]['steps'], reps).value:.2f}"
             if k[3] != col:
                 txt += f" ({k[3].split('-', 1)[1]})"
