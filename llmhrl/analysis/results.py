@@ -42,7 +42,6 @@ def results_page(sweep, out: Path, command: str, made_by: str | None = None, acc
     out = Path(out)
     img = out / name
     written = make_figures(sweeps, img, accuracy_fn, tasks, runs=runs)
-    trained_by = {str(r["eval"].get("code_version")) for r in runs}
     left = unfinished_runs(sweeps, tasks)
     where = ", ".join(f"`{d}`" for d in sweeps) + (f" (task {', '.join(tasks)})" if tasks else "")
     lines = [f"# Results: `{name}`", "",
@@ -51,7 +50,8 @@ def results_page(sweep, out: Path, command: str, made_by: str | None = None, acc
              + (f" ({len(left)} more not finished, in no table or figure: [Not finished](#not-finished))"
                 if left else "")
              + ". " + versions_text([{"code_version": r["eval"].get("code_version")} for r in runs], sweeps)
-             + (" (`None`: before runs recorded it.)" if "None" in trained_by else ""), ""]
+             + (" (`None`: before runs recorded it.)" if any(r["eval"].get("code_version") is None for r in runs)
+                else ""), ""]
     if made_by:
         lines += [f"The sweep was made by `{made_by}`.", ""]
     priors = sorted({str(r["prior"]) for r in runs if r["prior"]})

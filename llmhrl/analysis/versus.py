@@ -31,7 +31,7 @@ import numpy as np
 
 from llmhrl.analysis import stats
 from llmhrl.analysis.compare import NoRuns, _est_steps, page_runs, _steps, cell_stats, comparison_rows, run_lines
-from llmhrl.analysis.figures import unfinished_runs
+from llmhrl.analysis.figures import base_method, unfinished_runs
 from llmhrl.analysis.retrace import retraced_all, versions_text
 from llmhrl.errors import UserError
 
@@ -115,7 +115,7 @@ def versus_page(sweep, out: Path, against: str, command: str, name: str | None =
     groups = _groups(rows)
     for task in sorted({r["task"] for r in rows}):
         if not any(k[0] == task and k[2] == against for k in groups):
-            methods = sorted({k[2] for k in groups if k[0] == task and k[2].startswith(against)})
+            methods = sorted({k[2] for k in groups if k[0] == task and base_method(k[2]) == against})
             named = f"; its methods here: {', '.join(methods)} (--against '{methods[0]}')" if methods else ""
             raise MissingBaseline(f"task {task} has no finished {against} run to hold the others against; "
                                   f"run it (method={against}) or leave the task out (--task){named}")
